@@ -1,0 +1,194 @@
+"""The binary fovea processor (paper section 5.4): bit-parallel morphology and logic.
+
+A binary fovea is 128 rows of 128 bits; every PE computes all the pixels of a row at once, as the
+FPGA's linear array of 128 one-bit processors does.  Every op takes bool (or 0/1 integer) numpy arrays
+of shape (N, 128, 128) or (128, 128), or :class:`~host.batch.BinaryBatch` operands, and returns bool
+numpy with the leading shape of its first operand, or a batch when any operand (or ``out=``) is one.
+
+``flags=True`` also returns :class:`~host.status.Flags`: the per-fovea global white, black and
+change signals, computed on the device while the rows stream past.
+
+The kernel files are under ``kernels/binary/``; see their headers for the border rules.
+"""
+
+from __future__ import annotations
+
+from typing import Union
+
+import numpy as np
+
+from host.batch import BinaryBatch
+from host.device import DeviceContext
+from host.launch import KernelName, launch
+from host.operands import resolve, target
+from host.status import Flags, StatusLines
+
+BinaryOperand = Union[np.ndarray, BinaryBatch]
+BinaryResult = Union[np.ndarray, BinaryBatch, tuple[Union[np.ndarray, BinaryBatch], Flags]]
+
+
+def _run(
+    kernel: KernelName,
+    operands: dict[str, BinaryOperand],
+    flags: bool,
+    device: DeviceContext | None,
+    out: BinaryBatch | None,
+) -> BinaryResult:
+    resolved = resolve(device, binary=operands)
+    result = target(out, resolved, BinaryBatch)
+    status = StatusLines(resolved.device, resolved.count, flags)
+    sources = [batch.buffer for batch in resolved.batches.values()]
+    launch(
+        resolved.device,
+        kernel,
+        resolved.count,
+        *sources,
+        result.buffer,
+        status.buffer,
+        defines=status.defines,
+    )
+    binary = resolved.result(result)
+    return (binary, resolved.per_fovea(status.read())) if flags else binary
+
+
+def erode(
+    x: BinaryOperand,
+    *,
+    cross: bool = False,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """Erosion by the 3x3 square (or, with ``cross``, the 4-connected cross).
+
+    Equal to ``cv2.erode`` with the same structuring element and its default border: pixels outside
+    the fovea do not take part.
+
+    Parameters
+    ----------
+    x : numpy.ndarray or BinaryBatch
+        bool, (N, 128, 128) or (128, 128).
+    cross : bool
+        Use the cross ``[[0,1,0],[1,1,1],[0,1,0]]`` instead of the full square.
+    flags : bool
+        Also return the status flags of every output fovea.
+    device : DeviceContext, optional
+        Where to run numpy operands; default: :func:`host.default_device`.
+    out : BinaryBatch, optional
+        Target slot to write (and return); the change flag compares against its content.
+
+    Returns
+    -------
+    numpy.ndarray of bool or BinaryBatch, and Flags when ``flags`` is set
+    """
+    name = "binary_erode_cross" if cross else "binary_erode"
+    return _run(("binary/erode.cl", name), {"x": x}, flags, device, out)
+
+
+def dilate(
+    x: BinaryOperand,
+    *,
+    cross: bool = False,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """Dilation by the 3x3 square (or the cross); equal to ``cv2.dilate``. Arguments as :func:`erode`."""
+    name = "binary_dilate_cross" if cross else "binary_dilate"
+    return _run(("binary/dilate.cl", name), {"x": x}, flags, device, out)
+
+
+def remove_single_pixels(
+    x: BinaryOperand,
+    *,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """Clear every white pixel that has no white 8-neighbour. Arguments as :func:`erode`."""
+    kernel = ("binary/remove_single_pixels.cl", "binary_remove_single_pixels")
+    return _run(kernel, {"x": x}, flags, device, out)
+
+
+def reconstruct(
+    marker: BinaryOperand,
+    mask: BinaryOperand,
+    *,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """Binary reconstruction by dilation, 8-connected: the parts of ``mask`` that ``marker`` touches.
+
+    Equal to ``skimage.morphology.reconstruction(marker & mask, mask)``.  Iterates on the device
+    until its change flag stays clear; the iteration bound (``FOVEA_PIXELS + 1`` passes) can never
+    be reached before the fixed point.
+
+    Parameters
+    ----------
+    marker, mask : numpy.ndarray or BinaryBatch
+        Equal fovea counts.
+    flags, device, out
+        As for :func:`erode`.
+    """
+    kernel = ("binary/reconstruct.cl", "binary_reconstruct")
+    return _run(kernel, {"marker": marker, "mask": mask}, flags, device, out)
+
+
+def logic_and(
+    a: BinaryOperand,
+    b: BinaryOperand,
+    *,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """``a & b``. Arguments as :func:`erode`."""
+    return _run(("binary/logic.cl", "binary_and"), {"a": a, "b": b}, flags, device, out)
+
+
+def logic_or(
+    a: BinaryOperand,
+    b: BinaryOperand,
+    *,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """``a | b``. Arguments as :func:`erode`."""
+    return _run(("binary/logic.cl", "binary_or"), {"a": a, "b": b}, flags, device, out)
+
+
+def logic_xor(
+    a: BinaryOperand,
+    b: BinaryOperand,
+    *,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """``a ^ b``. Arguments as :func:`erode`."""
+    return _run(("binary/logic.cl", "binary_xor"), {"a": a, "b": b}, flags, device, out)
+
+
+def logic_not(
+    x: BinaryOperand,
+    *,
+    flags: bool = False,
+    device: DeviceContext | None = None,
+    out: BinaryBatch | None = None,
+) -> BinaryResult:
+    """``~x``. Arguments as :func:`erode`."""
+    return _run(("binary/logic.cl", "binary_not"), {"x": x}, flags, device, out)
+
+
+def pack(x: np.ndarray, *, device: DeviceContext | None = None) -> BinaryBatch:
+    """Pack a bool array into a device-resident batch (the ``binary_pack`` kernel)."""
+    return BinaryBatch.from_numpy(x, device)
+
+
+def unpack(batch: BinaryBatch) -> np.ndarray:
+    """Unpack a batch into bool (N, 128, 128) (the ``binary_unpack`` kernel)."""
+    if not isinstance(batch, BinaryBatch):
+        raise ValueError(f"batch: expected a BinaryBatch, got {type(batch).__name__}")
+    return batch.to_numpy()

@@ -1,0 +1,204 @@
+"""The OpenCL device layer: choosing, opening and describing devices.
+
+A :class:`DeviceContext` bundles the context, the device, one in-order command queue and the kernel
+cache of that device.  :func:`open_device` follows pyopencl's ``PYOPENCL_CTX`` convention; with no
+spec and no environment variable it opens PoCL's CPU device, the embedded default.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import pyopencl as cl
+
+from host.errors import NoOpenCLPlatformError
+from host.kernel_cache import KernelCache
+
+INSTALL_HINT = (
+    "install the embedded CPU device with `pip install pocl-binary-distribution` (it comes with "
+    "pyopencl's wheels), or a vendor OpenCL driver, then check with `foveacl devices`"
+)
+
+
+@dataclass
+class DeviceContext:
+    """One opened OpenCL device: context, in-order queue and built kernels.
+
+    Attributes
+    ----------
+    context : pyopencl.Context
+    device : pyopencl.Device
+    queue : pyopencl.CommandQueue
+        In-order queue with profiling enabled; every op of this device is enqueued here.
+    kernels : KernelCache
+        Programs built for this device, and their ``cl.Kernel`` objects.
+    """
+
+    context: cl.Context
+    device: cl.Device
+    queue: cl.CommandQueue
+    kernels: KernelCache = field(repr=False)
+
+    @property
+    def name(self) -> str:
+        """``"platform / device"``, as ``foveacl devices`` prints it."""
+        return f"{self.device.platform.name.strip()} / {self.device.name.strip()}"
+
+    def finish(self) -> None:
+        """Wait until every command enqueued on this device has completed."""
+        self.queue.finish()
+
+
+def _platforms() -> list[cl.Platform]:
+    try:
+        platforms = cl.get_platforms()
+    except cl.Error as error:  # the ICD loader reports "no platform" as an error
+        raise NoOpenCLPlatformError(f"no OpenCL platform found ({error}); {INSTALL_HINT}") from None
+    if not platforms:
+        raise NoOpenCLPlatformError(f"no OpenCL platform found; {INSTALL_HINT}")
+    return platforms
+
+
+def _devices(platform: cl.Platform) -> list[cl.Device]:
+    try:
+        return platform.get_devices()
+    except cl.Error:  # a platform without devices reports DEVICE_NOT_FOUND
+        return []
+
+
+def _pick(items: list, answer: str, what: str, describe) -> object:
+    """Pick from ``items`` by index or case-insensitive name substring (pyopencl's convention)."""
+    if answer.isdigit():
+        index = int(answer)
+        if index < len(items):
+            return items[index]
+    else:
+        for item in items:
+            if answer.lower() in describe(item).lower():
+                return item
+    choices = ", ".join(f"{i}: {describe(item).strip()}" for i, item in enumerate(items))
+    raise NoOpenCLPlatformError(f"no OpenCL {what} matches {answer!r}; available: {choices}")
+
+
+def select_device(spec: str | None = None) -> cl.Device:
+    """Find the device named by ``spec``.
+
+    Parameters
+    ----------
+    spec : str, optional
+        ``"P:D"`` (platform and device index or name substring, as ``PYOPENCL_CTX``), ``"P"``
+        (platform index or substring: its first device), or a substring of a device name.
+        ``None`` reads ``PYOPENCL_CTX``; when that is unset too, PoCL's CPU device (or, without PoCL,
+        the first device found).
+
+    Returns
+    -------
+    pyopencl.Device
+
+    Raises
+    ------
+    NoOpenCLPlatformError
+        No platform is installed, or none matches ``spec`` (the message lists what there is).
+    """
+    if spec is None:
+        spec = os.environ.get("PYOPENCL_CTX") or None
+    platforms = _platforms()
+    if spec is None:
+        for platform in platforms:
+            if "portable computing language" in platform.name.lower():
+                cpus = [d for d in _devices(platform) if d.type & cl.device_type.CPU]
+                if cpus:
+                    return cpus[0]
+        for platform in platforms:
+            if _devices(platform):
+                return _devices(platform)[0]
+        raise NoOpenCLPlatformError(f"OpenCL platforms exist but none has a device; {INSTALL_HINT}")
+    platform_answer, _, device_answer = spec.partition(":")
+    if not device_answer and not platform_answer.isdigit():
+        wanted = platform_answer.lower()
+        if not any(wanted in p.name.lower() for p in platforms):
+            every_device = [d for p in platforms for d in _devices(p)]
+            return _pick(every_device, platform_answer, "platform or device", lambda d: d.name)
+    platform = _pick(platforms, platform_answer, "platform", lambda p: p.name)
+    devices = _devices(platform)
+    if not devices:
+        raise NoOpenCLPlatformError(f"OpenCL platform {platform.name!r} has no device")
+    return _pick(devices, device_answer or "0", "device", lambda d: d.name)
+
+
+_opened: dict[int, DeviceContext] = {}
+
+
+def open_device(spec: str | None = None) -> DeviceContext:
+    """Open (or return the already opened) context of the device named by ``spec``.
+
+    Parameters
+    ----------
+    spec : str, optional
+        See :func:`select_device`.  ``None`` honours ``PYOPENCL_CTX`` and defaults to PoCL's CPU.
+
+    Returns
+    -------
+    DeviceContext
+        Reused for every later call that names the same device, so kernels build once per device.
+    """
+    device = select_device(spec)
+    key = device.int_ptr
+    if key not in _opened:
+        if not device.endian_little:
+            raise NoOpenCLPlatformError(
+                f"device {device.name!r} is big-endian; foveacl's packed binary rows assume a "
+                "little-endian device"
+            )
+        context = cl.Context([device])
+        queue = cl.CommandQueue(context, properties=cl.command_queue_properties.PROFILING_ENABLE)
+        _opened[key] = DeviceContext(context, device, queue, KernelCache(context))
+    return _opened[key]
+
+
+def default_device() -> DeviceContext:
+    """The device every op uses when none is given: opened on first use, then reused."""
+    return open_device(None)
+
+
+@dataclass(frozen=True)
+class DeviceInfo:
+    """What ``foveacl devices`` prints about one device."""
+
+    spec: str
+    platform: str
+    name: str
+    kind: str
+    opencl_version: str
+    compute_units: int
+    local_memory_bytes: int
+    global_memory_bytes: int
+    max_work_group_size: int
+
+
+def list_devices() -> list[DeviceInfo]:
+    """Describe every OpenCL device of every platform.
+
+    Returns
+    -------
+    list of DeviceInfo
+        ``spec`` is the ``"P:D"`` string that opens that device.
+    """
+    found = []
+    for p_index, platform in enumerate(_platforms()):
+        for d_index, device in enumerate(_devices(platform)):
+            found.append(
+                DeviceInfo(
+                    spec=f"{p_index}:{d_index}",
+                    platform=platform.name.strip(),
+                    name=device.name.strip(),
+                    kind=cl.device_type.to_string(device.type),
+                    opencl_version=device.version.strip(),
+                    compute_units=device.max_compute_units,
+                    local_memory_bytes=device.local_mem_size,
+                    global_memory_bytes=device.global_mem_size,
+                    max_work_group_size=device.max_work_group_size,
+                )
+            )
+    return found

@@ -1,0 +1,89 @@
+"""Finding, building and caching the OpenCL kernel sources.
+
+The sources live in ``kernels/`` of a checkout and are shipped inside the package (``host/kernels``)
+by a normal ``pip install``.  Each (file, options) pair is built once per context; pyopencl's
+on-disk binary cache keeps builds across processes.  Kernels are handed out as reusable
+``cl.Kernel`` objects.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import pyopencl as cl
+
+from host.errors import KernelBuildError
+
+BASE_OPTIONS = ("-cl-std=CL1.2", "-cl-fp32-correctly-rounded-divide-sqrt")
+"""OpenCL 1.2 and IEEE division on every device, so results do not depend on the vendor."""
+
+
+def kernel_root() -> Path:
+    """The folder holding ``common/``, ``gray/`` and ``binary/``.
+
+    Returns
+    -------
+    pathlib.Path
+        ``host/kernels`` of an installed package, else ``kernels/`` beside ``host/`` in a checkout.
+    """
+    package = Path(__file__).resolve().parent
+    for candidate in (package / "kernels", package.parent / "kernels"):
+        if (candidate / "common" / "foveacl.h").is_file():
+            return candidate
+    raise FileNotFoundError(
+        f"foveacl's kernel sources are missing: neither {package / 'kernels'} nor "
+        f"{package.parent / 'kernels'} holds common/foveacl.h; reinstall foveacl"
+    )
+
+
+class KernelCache:
+    """Programs and kernels of one context, built on first use.
+
+    Parameters
+    ----------
+    context : pyopencl.Context
+    """
+
+    def __init__(self, context: cl.Context) -> None:
+        self._context = context
+        self._programs: dict[tuple[str, tuple[str, ...]], cl.Program] = {}
+        self._kernels: dict[tuple[str, tuple[str, ...], str], cl.Kernel] = {}
+
+    def program(self, kernel_file: str, defines: tuple[str, ...] = ()) -> cl.Program:
+        """Build (once) the program of ``kernel_file``, e.g. ``"gray/edge.cl"``.
+
+        Parameters
+        ----------
+        kernel_file : str
+            Path relative to :func:`kernel_root`.
+        defines : tuple of str
+            Extra build options such as ``("-DFOVEACL_FLAGS=1",)``.
+
+        Raises
+        ------
+        KernelBuildError
+            The device compiler rejected the source; the error carries its log.
+        """
+        key = (kernel_file, defines)
+        if key not in self._programs:
+            root = kernel_root()
+            source = (root / kernel_file).read_text()
+            options = [*BASE_OPTIONS, *defines, f"-I{root}"]
+            program = cl.Program(self._context, source)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", cl.CompilerWarning)
+                    program.build(options=options)
+            except cl.RuntimeError as error:
+                raise KernelBuildError(kernel_file, options, str(error)) from None
+            self._programs[key] = program
+        return self._programs[key]
+
+    def kernel(self, kernel_file: str, name: str, defines: tuple[str, ...] = ()) -> cl.Kernel:
+        """The reusable ``cl.Kernel`` ``name`` of ``kernel_file`` built with ``defines``."""
+        key = (kernel_file, defines, name)
+        if key not in self._kernels:
+            self._kernels[key] = cl.Kernel(self.program(kernel_file, defines), name)
+        return self._kernels[key]
+

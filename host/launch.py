@@ -1,0 +1,53 @@
+"""Enqueueing a fovea kernel: one work-group of one work-item per fovea."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+
+from host.device import DeviceContext
+
+KernelName = tuple[str, str]
+"""(kernel file relative to the kernel root, kernel function name)."""
+
+FLAGS_DEFINE = ("-DFOVEACL_FLAGS=1",)
+"""Build option that synthesises the status lines (white, black, change) into binary kernels."""
+
+
+def launch(
+    device: DeviceContext,
+    kernel: KernelName,
+    count: int,
+    *args: cl.Buffer | float | int,
+    defines: tuple[str, ...] = (),
+) -> cl.Event:
+    """Enqueue ``kernel`` over ``count`` foveas: global size (count,), local size (1,).
+
+    Parameters
+    ----------
+    device : DeviceContext
+    kernel : (str, str)
+        Kernel file and function name.
+    count : int
+        Number of foveas, one work-group each.
+    *args
+        Buffers, and Python floats (passed as float32) or ints (as int32).
+    defines : tuple of str
+        Build options selecting a variant, e.g. :data:`FLAGS_DEFINE`.
+
+    Returns
+    -------
+    pyopencl.Event
+        Completion of the launch: the "operation done" interrupt of the hardware.
+    """
+    knl = device.kernels.kernel(*kernel, defines)
+    knl.set_args(*(_kernel_arg(a) for a in args))
+    return cl.enqueue_nd_range_kernel(device.queue, knl, (count,), (1,))
+
+
+def _kernel_arg(value: cl.Buffer | float | int) -> cl.Buffer | np.generic:
+    if isinstance(value, float):
+        return np.float32(value)
+    if isinstance(value, int):
+        return np.int32(value)
+    return value

@@ -1,0 +1,157 @@
+"""Resolving an op's operands: checked, on one device, equal in fovea count.
+
+Numpy operands are checked and uploaded; batch operands are used where they are.  The result comes
+back as numpy when every operand was numpy (with the leading shape of the first operand), and as a
+device-resident batch otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from host.batch import BinaryBatch, GrayBatch
+from host.checks import binary_array, gray_array
+from host.device import DeviceContext, default_device
+
+
+@dataclass
+class Operands:
+    """The resolved operands of one op call.
+
+    Attributes
+    ----------
+    device : DeviceContext
+        Where the op runs: the batches' device, else ``device=``, else the default device.
+    count : int
+        Foveas per operand.
+    batches : dict of str to GrayBatch or BinaryBatch
+        Each operand, on the device.
+    as_numpy : bool
+        Every operand was a numpy array: results go back to numpy.
+    squeeze : bool
+        The first operand was a single (128, 128) fovea: numpy results drop the batch axis.
+    """
+
+    device: DeviceContext
+    count: int
+    batches: dict[str, GrayBatch | BinaryBatch]
+    as_numpy: bool
+    squeeze: bool
+
+    def __getitem__(self, name: str) -> GrayBatch | BinaryBatch:
+        return self.batches[name]
+
+    def result(self, batch: GrayBatch | BinaryBatch) -> GrayBatch | BinaryBatch | np.ndarray:
+        """``batch`` itself, or its numpy copy when the call was made with numpy operands."""
+        if not self.as_numpy:
+            return batch
+        array = batch.to_numpy()
+        return array[0] if self.squeeze else array
+
+    def per_fovea(self, values: np.ndarray) -> np.ndarray:
+        """Shape a per-fovea array like the result's leading shape."""
+        return values[0] if self.as_numpy and self.squeeze else values
+
+
+def resolve(
+    device: DeviceContext | None,
+    gray: dict[str, object] | None = None,
+    binary: dict[str, object] | None = None,
+) -> Operands:
+    """Check, place and count the operands of one op.
+
+    Parameters
+    ----------
+    device : DeviceContext, optional
+        The caller's ``device=``; must agree with the device of any batch operand.
+    gray, binary : dict of str to array or batch
+        The gray and the binary operands by argument name, in argument order.
+
+    Raises
+    ------
+    ValueError
+        An operand of the wrong kind, shape, dtype or value; batches on different devices; fovea
+        counts that differ.
+    """
+    checked: dict[str, object] = {}
+    first_is_single = None
+    for kind, batch_type, check, operands in (
+        ("gray", GrayBatch, gray_array, gray or {}),
+        ("binary", BinaryBatch, binary_array, binary or {}),
+    ):
+        for name, value in operands.items():
+            if isinstance(value, (GrayBatch, BinaryBatch)):
+                if not isinstance(value, batch_type):
+                    raise ValueError(
+                        f"{name}: expected a {kind} operand, got a {type(value).__name__}"
+                    )
+                checked[name] = value
+            else:
+                checked[name] = check(name, value)
+            if first_is_single is None:
+                first_is_single = isinstance(value, np.ndarray) and value.ndim == 2
+
+    batch_devices = {
+        id(v.device): v.device for v in checked.values() if not isinstance(v, np.ndarray)
+    }
+    if len(batch_devices) > 1:
+        raise ValueError("operands: the batches live on different devices")
+    if batch_devices:
+        (batch_device,) = batch_devices.values()
+        if device is not None and device is not batch_device:
+            raise ValueError(
+                f"device: the batches live on {batch_device.name!r}, not on {device.name!r}"
+            )
+        device = batch_device
+    device = device or default_device()
+
+    names = list(checked)
+    count = len(checked[names[0]])
+    for name in names[1:]:
+        if len(checked[name]) != count:
+            raise ValueError(
+                f"{name}: a batch of {len(checked[name])} foveas, expected {count} to match "
+                f"{names[0]}"
+            )
+
+    batches = {name: _on_device(value, device) for name, value in checked.items()}
+    as_numpy = all(isinstance(v, np.ndarray) for v in checked.values())
+    return Operands(device, count, batches, as_numpy, bool(first_is_single))
+
+
+def _on_device(value: object, device: DeviceContext) -> GrayBatch | BinaryBatch:
+    if isinstance(value, (GrayBatch, BinaryBatch)):
+        return value
+    if value.dtype == np.float32:
+        return GrayBatch.upload_checked(value, device)
+    return BinaryBatch.upload_checked(value, device)
+
+
+def target(
+    out: GrayBatch | BinaryBatch | None, operands: Operands, kind: type[GrayBatch] | type[BinaryBatch]
+) -> GrayBatch | BinaryBatch:
+    """The batch an op writes: ``out`` (checked), or a fresh one.
+
+    A fresh binary target is cleared (all black), as a BRAM slot before its first write, so the
+    change flag of an op into a fresh target says whether the result has any white pixel.  Passing
+    ``out`` makes the op return ``out`` itself rather than a numpy copy.
+    """
+    if out is None:
+        if kind is BinaryBatch:
+            return BinaryBatch.zeros(operands.count, operands.device)
+        return GrayBatch.empty(operands.count, operands.device)
+    if not isinstance(out, kind):
+        raise ValueError(f"out: expected a {kind.__name__}, got {type(out).__name__}")
+    if out.device is not operands.device:
+        raise ValueError(f"out: lives on {out.device.name!r}, the operands on {operands.device.name!r}")
+    if out.count != operands.count:
+        raise ValueError(f"out: holds {out.count} foveas, the operands {operands.count}")
+    if any(out is batch for batch in operands.batches.values()):
+        raise ValueError(
+            "out: must not be one of the operands; the target memory is distinct from the sources, "
+            "as on the FPGA"
+        )
+    operands.as_numpy = False
+    return out

@@ -1,0 +1,17 @@
+/*
+ * Binary processor PE "dilation": a pixel becomes white if any pixel of its structuring element is.
+ *   binary_dilate        : 3x3 square (8-connected)  = cv2.dilate(x, np.ones((3, 3)))
+ *   binary_dilate_cross  : 3x3 cross (4-connected)   = cv2.dilate(x, cv2.getStructuringElement(
+ *                                                         cv2.MORPH_CROSS, (3, 3)))
+ * Border: outside pixels read as 0, i.e. they do not take part (cv2's default border value).
+ * Work-group: (1, 1, 1), one fovea.
+ */
+#include "binary/window3x3.h"
+
+#define ROW_OR3(w, c, e) ((w) | (c) | (e))
+#define OUT_SQUARE(n, w, c, e, s) ((n) | ROW_OR3(w, c, e) | (s))
+#define ROW_CENTRE(w, c, e) (c)
+#define OUT_CROSS(n, w, c, e, s) ((n) | (w) | (c) | (e) | (s))
+
+BIN_WINDOW_KERNEL(binary_dilate, 0UL, ROW_OR3, OUT_SQUARE)
+BIN_WINDOW_KERNEL(binary_dilate_cross, 0UL, ROW_CENTRE, OUT_CROSS)

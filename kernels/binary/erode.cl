@@ -1,0 +1,17 @@
+/*
+ * Binary processor PE "erosion": a pixel stays white only if its whole structuring element is white.
+ *   binary_erode        : 3x3 square (8-connected)   = cv2.erode(x, np.ones((3, 3)))
+ *   binary_erode_cross  : 3x3 cross (4-connected)    = cv2.erode(x, cv2.getStructuringElement(
+ *                                                         cv2.MORPH_CROSS, (3, 3)))
+ * Border: outside pixels read as 1, i.e. they do not take part (cv2's default border value).
+ * Work-group: (1, 1, 1), one fovea.
+ */
+#include "binary/window3x3.h"
+
+#define ROW_AND3(w, c, e) ((w) & (c) & (e))
+#define OUT_SQUARE(n, w, c, e, s) ((n) & ROW_AND3(w, c, e) & (s))
+#define ROW_CENTRE(w, c, e) (c)
+#define OUT_CROSS(n, w, c, e, s) ((n) & (w) & (c) & (e) & (s))
+
+BIN_WINDOW_KERNEL(binary_erode, ~0UL, ROW_AND3, OUT_SQUARE)
+BIN_WINDOW_KERNEL(binary_erode_cross, ~0UL, ROW_CENTRE, OUT_CROSS)

@@ -1,0 +1,73 @@
+/*
+ * Binary processor PE "reconstruction": binary reconstruction by dilation, 8-connected.
+ * Reference: skimage.morphology.reconstruction(marker & mask, mask) (method "dilation", 3x3 footprint).
+ *
+ * Both operands are copied into the work-group's __local memory (two BRAM slots).  The marker then
+ * grows by geodesic dilation, (3x3 dilation) AND mask, applied row by row in place, in a downward and
+ * an upward sweep; inside a row, the dilation repeats until the row is stable, so a run of mask pixels
+ * touched by the marker fills in one visit.  Passes repeat until one leaves the global change flag
+ * clear.  Every changing pass adds at least one pixel, so RECON_MAX_PASSES = FOVEA_PIXELS + 1 fixed
+ * passes always reach the fixed point: the bound is there for the hardware, not a truncation.
+ *
+ * Border: outside pixels are 0 (they are never part of the mask).  Work-group: (1, 1, 1), one fovea.
+ */
+#include "common/foveacl.h"
+
+#define RECON_MAX_PASSES (FOVEA_PIXELS + 1)
+
+inline bin_row_t row_west(const bin_row_t v) {
+    return (bin_row_t)(v.x << 1, (v.y << 1) | (v.x >> 63));
+}
+
+inline bin_row_t row_east(const bin_row_t v) {
+    return (bin_row_t)((v.x >> 1) | (v.y << 63), v.y >> 1);
+}
+
+inline bin_row_t row_spread(const bin_row_t v) {
+    return v | row_west(v) | row_east(v);
+}
+
+/* one geodesic step on row y with its neighbours as they are now; returns nonzero on change */
+inline int recon_row(__local bin_row_t *marker, __local const bin_row_t *mask, const int y) {
+    const bin_row_t zero = (bin_row_t)(0UL);
+    const bin_row_t above = y > 0 ? marker[y - 1] : zero;
+    const bin_row_t below = y < FOVEA_SIZE - 1 ? marker[y + 1] : zero;
+    const bin_row_t old = marker[y];
+    bin_row_t cur = row_spread(above | old | below) & mask[y];
+    FCL_PIPELINE
+    for (int t = 0; t < FOVEA_SIZE; ++t) {
+        const bin_row_t next = row_spread(cur) & mask[y];
+        if (all(next == cur)) break;
+        cur = next;
+    }
+    marker[y] = cur;
+    return any(cur != old);
+}
+
+FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *marker,
+                                         __global const bin_row_t *mask, __global bin_row_t *dst,
+                                         __global uint *flags) {
+    __local bin_row_t grown[FOVEA_SIZE];
+    __local bin_row_t limit[FOVEA_SIZE];
+    const size_t fovea = get_group_id(0);
+    const size_t base = fovea * FOVEA_SIZE;
+
+    FCL_PIPELINE
+    for (int y = 0; y < FOVEA_SIZE; ++y) {
+        limit[y] = mask[base + y];
+        grown[y] = marker[base + y] & limit[y];
+    }
+    for (int pass = 0; pass < RECON_MAX_PASSES; ++pass) {
+        int change = 0;
+        for (int y = 0; y < FOVEA_SIZE; ++y) change |= recon_row(grown, limit, y);
+        for (int y = FOVEA_SIZE - 1; y >= 0; --y) change |= recon_row(grown, limit, y);
+        if (!change) break;
+    }
+    fcl_status_t status = fcl_status_init();
+    FCL_PIPELINE
+    for (int y = 0; y < FOVEA_SIZE; ++y) {
+        if (FOVEACL_FLAGS) fcl_status_row(&status, grown[y], dst[base + y]);
+        dst[base + y] = grown[y];
+    }
+    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(status);
+}

@@ -1,0 +1,12 @@
+/*
+ * Binary processor PE "single pixel removal": clears every white pixel none of whose 8 neighbours is
+ * white.  Reference: x & (cv2.filter2D(x, -1, ring, borderType=BORDER_CONSTANT) > 0), ring = the 3x3
+ * ones with a zero centre.
+ * Border: outside pixels read as 0.  Work-group: (1, 1, 1), one fovea.
+ */
+#include "binary/window3x3.h"
+
+#define ROW_OR3(w, c, e) ((w) | (c) | (e))
+#define OUT_HAS_NEIGHBOUR(n, w, c, e, s) ((c) & ((n) | (w) | (e) | (s)))
+
+BIN_WINDOW_KERNEL(binary_remove_single_pixels, 0UL, ROW_OR3, OUT_HAS_NEIGHBOUR)

@@ -1,0 +1,84 @@
+/*
+ * Binary processor: the three-line input buffer of Fig. 13 feeding a linear array of 128 one-bit PEs.
+ *
+ * A binary fovea streams through the kernel as 32 beats of four 128-bit rows (ulong8: row r of the beat
+ * is lanes 2r (columns 0..63) and 2r+1 (columns 64..127)).  The line buffer holds three beats (above,
+ * centre, below) in registers; west and east neighbours are one-bit shifts with carry between the
+ * two 64-bit halves of a row, north and south neighbours are lane shuffles.  Every PE is pure bit
+ * logic: all 128 pixels of a row, four rows per step.
+ *
+ * Border rule: pixels outside the fovea read as FILL (0 or 1 for every bit).  FILL = 1 for erosion
+ * and 0 for dilation means "outside pixels do not take part", as cv2.erode / cv2.dilate with their
+ * default border value.
+ *
+ * Sources and target are distinct memories (restrict), as the FPGA's three slot addresses are.
+ */
+#ifndef FOVEACL_BINARY_WINDOW3X3_H
+#define FOVEACL_BINARY_WINDOW3X3_H
+
+#include "common/foveacl.h"
+
+/* each pixel takes its west neighbour (column - 1); FILL enters at column 0 */
+inline bin_beat_t bin_shift_west(const bin_beat_t v, const ulong fill) {
+    const bin_beat_t carry = v >> 63;
+    const ulong f = fill & 1UL;
+    return (v << 1) | (bin_beat_t)(f, carry.s0, f, carry.s2, f, carry.s4, f, carry.s6);
+}
+
+/* each pixel takes its east neighbour (column + 1); FILL enters at column 127 */
+inline bin_beat_t bin_shift_east(const bin_beat_t v, const ulong fill) {
+    const bin_beat_t carry = v << 63;
+    const ulong f = fill << 63;
+    return (v >> 1) | (bin_beat_t)(carry.s1, f, carry.s3, f, carry.s5, f, carry.s7, f);
+}
+
+/* rows r-1 of the four rows of CUR, the first coming from the last row of PREV */
+inline bin_beat_t bin_north(const bin_beat_t prev, const bin_beat_t cur) {
+    return (bin_beat_t)(prev.s67, cur.s0123, cur.s45);
+}
+
+/* rows r+1 of the four rows of CUR, the last coming from the first row of NEXT */
+inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
+    return (bin_beat_t)(cur.s23, cur.s4567, next.s01);
+}
+
+/*
+ * Defines kernel NAME(src, dst, flags).  A PE has two stages, as the hardware's row pipeline:
+ *   ROW_PE(w, c, e)          combines each row with its west and east neighbours into the value the
+ *                            rows above and below contribute;
+ *   OUT_PE(n, w, c, e, s)    gives the output from that value of the rows above (n) and below (s)
+ *                            and the centre row's own west, centre and east pixels.
+ * FILL (0UL or ~0UL) is the border value.  The line buffer is three beats of registers.  With
+ * FOVEACL_FLAGS the kernel writes each fovea's status word (white, black, change) to flags[fovea].
+ */
+#define BIN_WINDOW_KERNEL(NAME, FILL, ROW_PE, OUT_PE)                                               \
+    FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict src,                        \
+                               __global bin_beat_t *restrict dst, __global uint *restrict flags) {   \
+        const size_t fovea = get_group_id(0);                                                       \
+        const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
+        const bin_beat_t outside = (bin_beat_t)(FILL);                                              \
+        fcl_status_t status = fcl_status_init();                                                    \
+        bin_beat_t c = src[base];                                                                   \
+        bin_beat_t w = bin_shift_west(c, FILL), e = bin_shift_east(c, FILL);                        \
+        bin_beat_t h = ROW_PE(w, c, e);                                                             \
+        bin_beat_t h_above = ROW_PE(outside, outside, outside);                                     \
+        FCL_PIPELINE                                                                                \
+        for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {                                             \
+            const bin_beat_t c_next = i + 1 < BIN_BEATS_PER_FOVEA ? src[base + i + 1] : outside;    \
+            const bin_beat_t w_next = bin_shift_west(c_next, FILL);                                 \
+            const bin_beat_t e_next = bin_shift_east(c_next, FILL);                                 \
+            const bin_beat_t h_next = ROW_PE(w_next, c_next, e_next);                               \
+            const bin_beat_t out =                                                                  \
+                OUT_PE(bin_north(h_above, h), w, c, e, bin_south(h, h_next));                       \
+            if (FOVEACL_FLAGS) fcl_status_beat(&status, out, dst[base + i]);                        \
+            dst[base + i] = out;                                                                    \
+            h_above = h;                                                                            \
+            w = w_next;                                                                             \
+            c = c_next;                                                                             \
+            e = e_next;                                                                             \
+            h = h_next;                                                                             \
+        }                                                                                           \
+        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(status);                                  \
+    }
+
+#endif /* FOVEACL_BINARY_WINDOW3X3_H */

@@ -1,0 +1,138 @@
+/*
+ * foveacl.h - the one header shared by every foveacl kernel.
+ *
+ * Hardware mapping (Zarandy et al., "On-board see-and-avoid system", sections 5.3-5.4):
+ *   - a fovea is a 128x128 window, held by the FPGA in one block-RAM slot;
+ *   - the grayscale processor streams a fovea row by row through a three-line input buffer that
+ *     presents a 3x3 neighbourhood to the selected processing element (PE), one pixel per clock;
+ *   - the binary processor does the same with 128-bit rows: a linear array of 128 one-bit PEs
+ *     computes a whole row per clock.
+ *
+ * Every kernel in this suite is therefore a *single work-item kernel*: one work-group of exactly one
+ * work-item processes one fovea, sweeping its rows in a loop with fixed bounds.  That is the style
+ * that FPGA OpenCL compilers (AMD Vitis, Intel FPGA SDK) pipeline best, and on a CPU device (PoCL) it
+ * lets the compiler keep the line buffer in vector registers and L1.  The launch is always
+ * global = (N), local = (1) for a batch of N foveas: work-group g is fovea g.
+ *
+ * Portability profiles.  The pragmas an HLS compiler needs are macros that expand to nothing on
+ * ordinary OpenCL devices (PoCL, GPUs):
+ *   default            - nothing (PoCL, NVIDIA, any OpenCL 1.2 device)
+ *   AMD Vitis          - defined(__xilinx__) or -DFOVEACL_PROFILE_VITIS
+ *   Intel FPGA (opt.)  - -DFOVEACL_PROFILE_INTEL (the Intel FPGA SDK for OpenCL is deprecated)
+ *
+ * Data layout.
+ *   gray fovea   : 128 rows x 128 float32, row-major; a row is 8 x float16 ("gray vectors").
+ *   binary fovea : 128 rows x 128 bits; a row is 4 little-endian uint32 words, word k bit b is column
+ *                  32k+b.  Kernels read a row as one ulong2 (.x = columns 0..63, .y = 64..127; the
+ *                  host checks that the device is little-endian) and four rows as one 512-bit beat
+ *                  (ulong8), the width of one AXI burst beat on the FPGA's memory interface.
+ */
+#ifndef FOVEACL_H
+#define FOVEACL_H
+
+/* ---- HLS portability macros ------------------------------------------------------------------ */
+#if defined(__xilinx__) || defined(FOVEACL_PROFILE_VITIS)
+#define FOVEACL_PROFILE_NAME "vitis"
+/* pipeline the following loop with initiation interval 1 */
+#define FCL_PIPELINE __attribute__((xcl_pipeline_loop(1)))
+/* fully unroll the following fixed-bound loop */
+#define FCL_UNROLL __attribute__((opencl_unroll_hint))
+/* split an on-chip array into registers along dimension DIM (line buffers) */
+#define FCL_PARTITION(DIM) __attribute__((xcl_array_partition(complete, DIM)))
+/* let the tool overlap the load / compute / store stages of a kernel */
+#define FCL_DATAFLOW __attribute__((xcl_dataflow))
+#elif defined(FOVEACL_PROFILE_INTEL)
+#define FOVEACL_PROFILE_NAME "intel"
+#define FCL_PIPELINE _Pragma("ii 1")
+#define FCL_UNROLL _Pragma("unroll")
+#define FCL_PARTITION(DIM) __attribute__((register))
+#define FCL_DATAFLOW
+#else
+#define FOVEACL_PROFILE_NAME "default"
+#define FCL_PIPELINE
+#define FCL_UNROLL
+#define FCL_PARTITION(DIM)
+#define FCL_DATAFLOW
+#endif
+
+/* Results must not depend on whether a device fuses a*b+c: the references (OpenCV, NumPy) round
+ * the product and the sum separately. */
+#pragma OPENCL FP_CONTRACT OFF
+
+/* one work-group = one work-item = one fovea (see the header comment) */
+#define FCL_FOVEA_KERNEL __kernel __attribute__((reqd_work_group_size(1, 1, 1)))
+
+/* Integer min / clamp as plain expressions: some OpenCL CPU runtimes (PoCL 3) call their min()
+ * and clamp() builtins out of line, which costs a spill of the whole window per call. */
+#define FCL_MIN(a, b) ((a) < (b) ? (a) : (b))
+#define FCL_CLAMP(x, lo, hi) ((x) < (lo) ? (lo) : (x) > (hi) ? (hi) : (x))
+
+/* ---- fovea geometry ------------------------------------------------------------------------- */
+#define FOVEA_SIZE 128
+#define FOVEA_PIXELS (FOVEA_SIZE * FOVEA_SIZE)
+
+typedef float16 gray_vec_t;              /* 16 gray pixels of one row */
+#define GRAY_VECS_PER_ROW 8
+#define GRAY_VECS_PER_FOVEA (FOVEA_SIZE * GRAY_VECS_PER_ROW)
+
+typedef ulong2 bin_row_t;                /* one 128-pixel binary row */
+typedef ulong8 bin_beat_t;               /* four binary rows */
+#define BIN_ROWS_PER_BEAT 4
+#define BIN_BEATS_PER_FOVEA (FOVEA_SIZE / BIN_ROWS_PER_BEAT)
+
+/* ---- global status lines, one word per fovea ---------------------------------------------- */
+#define FCL_FLAG_WHITE 1u    /* every output pixel is 1 */
+#define FCL_FLAG_BLACK 2u    /* every output pixel is 0 */
+#define FCL_FLAG_CHANGE 4u   /* the output differs from the target slot's previous content */
+
+/*
+ * Binary kernels are built twice: with -DFOVEACL_FLAGS=1 they read the target's previous content and
+ * write the status word of each fovea to flags[fovea]; without it the status logic is left out (as a
+ * bitstream synthesised without status lines) and the flags argument is not touched.
+ */
+#ifndef FOVEACL_FLAGS
+#define FOVEACL_FLAGS 0
+#endif
+
+/* running status of one fovea's output, kept as vectors while the rows stream past and reduced to
+ * one status word at the end */
+typedef struct {
+    bin_beat_t all_ones;    /* AND of every output beat */
+    bin_beat_t any_one;     /* OR of every output beat */
+    bin_beat_t any_change;  /* OR of (output XOR previous target content) */
+} fcl_status_t;
+
+inline fcl_status_t fcl_status_init(void) {
+    fcl_status_t s = {(bin_beat_t)(~0UL), (bin_beat_t)(0UL), (bin_beat_t)(0UL)};
+    return s;
+}
+
+inline void fcl_status_beat(fcl_status_t *s, const bin_beat_t out, const bin_beat_t old) {
+    s->all_ones &= out;
+    s->any_one |= out;
+    s->any_change |= out ^ old;
+}
+
+inline void fcl_status_row(fcl_status_t *s, const bin_row_t out, const bin_row_t old) {
+    fcl_status_beat(s, (bin_beat_t)(out, out, out, out), (bin_beat_t)(old, old, old, old));
+}
+
+inline ulong fcl_and_lanes(const bin_beat_t v) {
+    const ulong4 v4 = v.lo & v.hi;
+    const ulong2 v2 = v4.lo & v4.hi;
+    return v2.x & v2.y;
+}
+
+inline ulong fcl_or_lanes(const bin_beat_t v) {
+    const ulong4 v4 = v.lo | v.hi;
+    const ulong2 v2 = v4.lo | v4.hi;
+    return v2.x | v2.y;
+}
+
+inline uint fcl_status_word(const fcl_status_t s) {
+    return (fcl_and_lanes(s.all_ones) == ~0UL ? FCL_FLAG_WHITE : 0u) |
+           (fcl_or_lanes(s.any_one) == 0UL ? FCL_FLAG_BLACK : 0u) |
+           (fcl_or_lanes(s.any_change) != 0UL ? FCL_FLAG_CHANGE : 0u);
+}
+
+#endif /* FOVEACL_H */

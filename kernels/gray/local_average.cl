@@ -1,0 +1,16 @@
+/*
+ * Grayscale processor PE "local average": the 3x3 mean.
+ * Reference: cv2.blur(x, (3, 3), borderType=cv2.BORDER_REPLICATE).
+ * Border: replicate.  Work-group: (1, 1, 1), one fovea.  Immediate: unused.
+ * Rows are summed first, as OpenCV's box filter does, and the division by 9 is correctly rounded
+ * (the host builds with -cl-fp32-correctly-rounded-divide-sqrt), so integer-valued inputs (uint8
+ * foveas) give OpenCV's result bit for bit.
+ */
+#include "gray/window3x3.h"
+
+inline gray_vec_t pe_local_average(const gray_window_t w, const float imm) {
+    (void)imm;
+    return ((w.nw + w.n + w.ne) + (w.w + w.c + w.e) + (w.sw + w.s + w.se)) / 9.0f;
+}
+
+GRAY_WINDOW_KERNEL(gray_local_average, pe_local_average)

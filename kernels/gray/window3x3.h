@@ -1,0 +1,65 @@
+/*
+ * Grayscale processor: the three-line input buffer and 3x3 window generator of Fig. 12.
+ *
+ * The fovea is swept in 8 vertical strips of 16 pixels (one gray_vec_t wide).  Down each strip a
+ * window of three rows (above, centre, below) is held in registers; each row is kept as itself and
+ * shifted one column west and east, so the nine taps of 16 pixels are ready for the processing
+ * element (PE) at once.  On an FPGA the window is a partitioned shift register fed by the line
+ * buffer; on a CPU it is 9 vector registers.  A PE is an inline function or macro
+ * gray_vec_t PE(gray_window_t window, float imm).
+ *
+ * Border rule: replicate.  Row -1 is row 0, row 128 is row 127, column -1 is column 0 and column 128 is
+ * column 127 (clamped addressing, as the FPGA's line buffers do).
+ *
+ * Not in place: a strip reads its neighbour strips' edge columns, which an in-place sweep would have
+ * overwritten, so dst must not alias src (the host always gives a distinct target).
+ */
+#ifndef FOVEACL_GRAY_WINDOW3X3_H
+#define FOVEACL_GRAY_WINDOW3X3_H
+
+#include "common/foveacl.h"
+
+typedef struct {
+    gray_vec_t nw, n, ne;
+    gray_vec_t w, c, e;
+    gray_vec_t sw, s, se;
+} gray_window_t;
+
+/* one row of a strip with its west- and east-shifted copies */
+typedef struct {
+    gray_vec_t w, c, e;
+} gray_taps_t;
+
+inline gray_taps_t gray_taps(__global const gray_vec_t *row, const int strip) {
+    const gray_vec_t v = row[strip];
+    const float before = strip > 0 ? row[strip - 1].sf : v.s0;
+    const float after = strip < GRAY_VECS_PER_ROW - 1 ? row[strip + 1].s0 : v.sf;
+    const gray_taps_t t = {(gray_vec_t)(before, v.s0123, v.s456789ab, v.scde), v,
+                           (gray_vec_t)(v.s123, v.s456789ab, v.scdef, after)};
+    return t;
+}
+
+/* Defines kernel NAME(src, dst, imm) that applies PE to every pixel of every fovea. */
+#define GRAY_WINDOW_KERNEL(NAME, PE)                                                                \
+    FCL_FOVEA_KERNEL void NAME(__global const gray_vec_t *restrict src,                       \
+                               __global gray_vec_t *restrict dst,                             \
+                               const float imm) {                                                   \
+        const size_t base = get_group_id(0) * GRAY_VECS_PER_FOVEA;                                  \
+        FCL_PIPELINE                                                                                \
+        for (int strip = 0; strip < GRAY_VECS_PER_ROW; ++strip) {                                   \
+            gray_taps_t up = gray_taps(src + base, strip);                                          \
+            gray_taps_t mid = up;                                                                   \
+            FCL_PIPELINE                                                                            \
+            for (int y = 0; y < FOVEA_SIZE; ++y) {                                                  \
+                const int below = FCL_MIN(y + 1, FOVEA_SIZE - 1);                                     \
+                const gray_taps_t down = gray_taps(src + base + below * GRAY_VECS_PER_ROW, strip);  \
+                const gray_window_t win = {up.w,  up.c,  up.e,  mid.w, mid.c,                      \
+                                           mid.e, down.w, down.c, down.e};                         \
+                dst[base + y * GRAY_VECS_PER_ROW + strip] = PE(win, imm);                           \
+                up = mid;                                                                           \
+                mid = down;                                                                         \
+            }                                                                                       \
+        }                                                                                           \
+    }
+
+#endif /* FOVEACL_GRAY_WINDOW3X3_H */
