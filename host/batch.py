@@ -30,7 +30,8 @@ class _Batch:
             raise ValueError(f"count: a batch holds at least one fovea, got {count}")
         if buffer.size < count * self.fovea_bytes:
             raise ValueError(
-                f"buffer: {buffer.size} bytes cannot hold {count} foveas of {self.fovea_bytes} bytes"
+                f"buffer: {buffer.size} bytes cannot hold {count} foveas of "
+                f"{self.fovea_bytes} bytes"
             )
         self.device = device
         self.buffer = buffer
@@ -83,6 +84,7 @@ class GrayBatch(_Batch):
         """Wait for the device and return the pixels, float32 (N, 128, 128)."""
         out = np.empty((self.count, FOVEA, FOVEA), np.float32)
         cl.enqueue_copy(self.device.queue, out, self.buffer)
+        self.device.commands_completed()
         return out
 
 
@@ -95,9 +97,11 @@ class BinaryBatch(_Batch):
     def zeros(cls, count: int, device: DeviceContext | None = None) -> BinaryBatch:
         """A cleared (all black) batch: the state of a fresh target slot."""
         batch = cls._allocate(count, device)
-        cl.enqueue_fill_buffer(
-            batch.device.queue, batch.buffer, np.uint32(0), 0, count * cls.fovea_bytes
-        )
+        # a copy rather than clEnqueueFillBuffer: Oclgrind 21.10's uninitialised-value checker does
+        # not see fills, and would report every later read of the slot
+        zeros = np.zeros(count * cls.fovea_bytes, np.uint8)
+        cl.enqueue_copy(batch.device.queue, batch.buffer, zeros, is_blocking=False)
+        batch.device.hold(zeros)
         return batch
 
     @classmethod
@@ -138,6 +142,7 @@ class BinaryBatch(_Batch):
         """Wait for the device and return the packed rows, uint32 (N, 128, 4)."""
         out = np.empty((self.count, FOVEA, BINARY_WORDS_PER_ROW), np.uint32)
         cl.enqueue_copy(self.device.queue, out, self.buffer)
+        self.device.commands_completed()
         return out
 
     def to_numpy(self) -> np.ndarray:
@@ -147,4 +152,5 @@ class BinaryBatch(_Batch):
         launch(device, ("binary/unpack.cl", "binary_unpack"), self.count, self.buffer, staging)
         out = np.empty((self.count, FOVEA, FOVEA), np.uint8)
         cl.enqueue_copy(device.queue, out, staging)
+        device.commands_completed()
         return out.view(np.bool_)

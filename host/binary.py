@@ -1,9 +1,10 @@
 """The binary fovea processor (paper section 5.4): bit-parallel morphology and logic.
 
 A binary fovea is 128 rows of 128 bits; every PE computes all the pixels of a row at once, as the
-FPGA's linear array of 128 one-bit processors does.  Every op takes bool (or 0/1 integer) numpy arrays
-of shape (N, 128, 128) or (128, 128), or :class:`~host.batch.BinaryBatch` operands, and returns bool
-numpy with the leading shape of its first operand, or a batch when any operand (or ``out=``) is one.
+FPGA's linear array of 128 one-bit processors does.  Every op takes bool (or 0/1 integer) numpy
+arrays of shape (N, 128, 128) or (128, 128), or :class:`~host.batch.BinaryBatch` operands, and
+returns bool numpy with the leading shape of its first operand, or a batch when any operand (or
+``out=``) is one.
 
 ``flags=True`` also returns :class:`~host.status.Flags`: the per-fovea global white, black and
 change signals, computed on the device while the rows stream past.
@@ -13,8 +14,6 @@ The kernel files are under ``kernels/binary/``; see their headers for the border
 
 from __future__ import annotations
 
-from typing import Union
-
 import numpy as np
 
 from host.batch import BinaryBatch
@@ -23,8 +22,8 @@ from host.launch import KernelName, launch
 from host.operands import resolve, target
 from host.status import Flags, StatusLines
 
-BinaryOperand = Union[np.ndarray, BinaryBatch]
-BinaryResult = Union[np.ndarray, BinaryBatch, tuple[Union[np.ndarray, BinaryBatch], Flags]]
+BinaryOperand = np.ndarray | BinaryBatch
+BinaryResult = np.ndarray | BinaryBatch | tuple[np.ndarray | BinaryBatch, Flags]
 
 
 def _run(
@@ -93,7 +92,7 @@ def dilate(
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
 ) -> BinaryResult:
-    """Dilation by the 3x3 square (or the cross); equal to ``cv2.dilate``. Arguments as :func:`erode`."""
+    """Dilation by the 3x3 square (or the cross), as ``cv2.dilate``; arguments as ``erode``."""
     name = "binary_dilate_cross" if cross else "binary_dilate"
     return _run(("binary/dilate.cl", name), {"x": x}, flags, device, out)
 
@@ -118,7 +117,7 @@ def reconstruct(
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
 ) -> BinaryResult:
-    """Binary reconstruction by dilation, 8-connected: the parts of ``mask`` that ``marker`` touches.
+    """Binary reconstruction by dilation, 8-connected: the parts of ``mask`` ``marker`` touches.
 
     Equal to ``skimage.morphology.reconstruction(marker & mask, mask)``.  Iterates on the device
     until its change flag stays clear; the iteration bound (``FOVEA_PIXELS + 1`` passes) can never

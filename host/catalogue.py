@@ -128,7 +128,9 @@ def _edge_spec(orientation: int) -> OpSpec:
         "gray",
         lambda d: gray.edge(d.gray, orientation, out=d.gray_out),
         lambda s: reference.edge(s.gray, orientation),
-        lambda s: _one(lambda f: cv2.filter2D(f, -1, mask, borderType=cv2.BORDER_REPLICATE), s.gray),
+        lambda s: _one(
+            lambda f: cv2.filter2D(f, -1, mask, borderType=cv2.BORDER_REPLICATE), s.gray
+        ),
         False,
         _gray_op,
     )
@@ -154,9 +156,11 @@ OPS: list[OpSpec] = [
         lambda d: gray.diffusion(d.gray, out=d.gray_out),
         lambda s: reference.diffusion(s.gray),
         lambda s: _one(
-            lambda f: f
-            + np.float32(0.25)
-            * cv2.filter2D(f, -1, gray.LAPLACIAN, borderType=cv2.BORDER_REPLICATE),
+            lambda f: (
+                f
+                + np.float32(0.25)
+                * cv2.filter2D(f, -1, gray.LAPLACIAN, borderType=cv2.BORDER_REPLICATE)
+            ),
             s.gray,
         ),
         False,
@@ -237,8 +241,7 @@ OPS: list[OpSpec] = [
         lambda d: binary.remove_single_pixels(d.binary, out=d.binary_out),
         lambda s: reference.remove_single_pixels(s.binary),
         lambda s: _one(
-            lambda f: f
-            & (cv2.filter2D(f, -1, reference.RING, borderType=cv2.BORDER_CONSTANT) > 0),
+            lambda f: f & (cv2.filter2D(f, -1, reference.RING, borderType=cv2.BORDER_CONSTANT) > 0),
             _u8(s.binary),
         ),
     ),

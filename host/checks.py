@@ -74,9 +74,7 @@ def binary_array(name: str, x: object) -> np.ndarray:
         Wrong shape, wrong dtype, other values than 0 and 1, or an empty batch.
     """
     if not isinstance(x, np.ndarray):
-        raise ValueError(
-            f"{name}: expected a numpy array or a BinaryBatch, got {type(x).__name__}"
-        )
+        raise ValueError(f"{name}: expected a numpy array or a BinaryBatch, got {type(x).__name__}")
     if x.dtype != np.bool_:
         if not np.issubdtype(x.dtype, np.integer):
             raise ValueError(f"{name}: expected dtype bool, got {x.dtype}; use {name} > 0")

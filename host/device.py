@@ -13,12 +13,16 @@ from dataclasses import dataclass, field
 import pyopencl as cl
 
 from host.errors import NoOpenCLPlatformError
-from host.kernel_cache import KernelCache
+from host.kernel_cache import KernelCache, device_defines
 
 INSTALL_HINT = (
     "install the embedded CPU device with `pip install pocl-binary-distribution` (it comes with "
     "pyopencl's wheels), or a vendor OpenCL driver, then check with `foveacl devices`"
 )
+
+
+MAX_HELD = 4096
+"""References held for in-flight commands before the host waits for the queue."""
 
 
 @dataclass
@@ -33,12 +37,17 @@ class DeviceContext:
         In-order queue with profiling enabled; every op of this device is enqueued here.
     kernels : KernelCache
         Programs built for this device, and their ``cl.Kernel`` objects.
+    retain_buffers : bool
+        Never release a buffer that a command used.  Set for Oclgrind, whose shadow memory
+        keeps stale "uninitialised" state in reused allocations and then reports false errors.
     """
 
     context: cl.Context
     device: cl.Device
     queue: cl.CommandQueue
     kernels: KernelCache = field(repr=False)
+    retain_buffers: bool = False
+    _in_flight: list = field(default_factory=list, repr=False)
 
     @property
     def name(self) -> str:
@@ -48,6 +57,23 @@ class DeviceContext:
     def finish(self) -> None:
         """Wait until every command enqueued on this device has completed."""
         self.queue.finish()
+        self.commands_completed()
+
+    def hold(self, *objects: object) -> None:
+        """Keep the buffers of an enqueued command alive until the queue is known to be done.
+
+        OpenCL lets a host release a buffer that queued commands still use, but not every
+        implementation defers the free (Oclgrind 21.10 does not); holding a reference here makes
+        the host safe on all of them.
+        """
+        self._in_flight.extend(objects)
+        if len(self._in_flight) > MAX_HELD and not self.retain_buffers:
+            self.finish()
+
+    def commands_completed(self) -> None:
+        """Tell the context that a blocking transfer has just waited for every earlier command."""
+        if not self.retain_buffers:
+            self._in_flight.clear()
 
 
 def _platforms() -> list[cl.Platform]:
@@ -89,8 +115,8 @@ def select_device(spec: str | None = None) -> cl.Device:
     spec : str, optional
         ``"P:D"`` (platform and device index or name substring, as ``PYOPENCL_CTX``), ``"P"``
         (platform index or substring: its first device), or a substring of a device name.
-        ``None`` reads ``PYOPENCL_CTX``; when that is unset too, PoCL's CPU device (or, without PoCL,
-        the first device found).
+        ``None`` reads ``PYOPENCL_CTX``; when that is unset too, PoCL's CPU device (or, without
+        PoCL, the first device found).
 
     Returns
     -------
@@ -153,7 +179,9 @@ def open_device(spec: str | None = None) -> DeviceContext:
             )
         context = cl.Context([device])
         queue = cl.CommandQueue(context, properties=cl.command_queue_properties.PROFILING_ENABLE)
-        _opened[key] = DeviceContext(context, device, queue, KernelCache(context))
+        kernels = KernelCache(context, device_defines(device))
+        simulator = "oclgrind" in device.platform.name.lower()
+        _opened[key] = DeviceContext(context, device, queue, kernels, retain_buffers=simulator)
     return _opened[key]
 
 
@@ -177,6 +205,17 @@ class DeviceInfo:
     max_work_group_size: int
 
 
+def _kind(device_type: int) -> str:
+    for flag, name in (
+        (cl.device_type.GPU, "GPU"),
+        (cl.device_type.ACCELERATOR, "accelerator"),
+        (cl.device_type.CPU, "CPU"),
+    ):
+        if device_type & flag:
+            return name
+    return "other"
+
+
 def list_devices() -> list[DeviceInfo]:
     """Describe every OpenCL device of every platform.
 
@@ -193,8 +232,8 @@ def list_devices() -> list[DeviceInfo]:
                     spec=f"{p_index}:{d_index}",
                     platform=platform.name.strip(),
                     name=device.name.strip(),
-                    kind=cl.device_type.to_string(device.type),
-                    opencl_version=device.version.strip(),
+                    kind=_kind(device.type),
+                    opencl_version=" ".join(device.version.split()[:2]),
                     compute_units=device.max_compute_units,
                     local_memory_bytes=device.local_mem_size,
                     global_memory_bytes=device.global_mem_size,

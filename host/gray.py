@@ -10,8 +10,6 @@ The kernel files, one per PE, are under ``kernels/gray/``; see their headers for
 
 from __future__ import annotations
 
-from typing import Union
-
 import numpy as np
 
 from host.batch import BinaryBatch, GrayBatch
@@ -21,8 +19,8 @@ from host.launch import KernelName, launch
 from host.operands import resolve, target
 from host.status import Flags, StatusLines
 
-GrayOperand = Union[np.ndarray, GrayBatch]
-GrayResult = Union[np.ndarray, GrayBatch]
+GrayOperand = np.ndarray | GrayBatch
+GrayResult = np.ndarray | GrayBatch
 
 EDGE_ORIENTATIONS = (0, 45, 90, 135)
 """Orientations accepted by :func:`edge`, in degrees."""
@@ -174,7 +172,10 @@ def threshold(
     if isinstance(level, float):
         kernel, args = "gray_threshold", (result.buffer, status.buffer, level)
     else:
-        kernel, args = "gray_threshold_map", (operands["level"].buffer, result.buffer, status.buffer)
+        kernel, args = (
+            "gray_threshold_map",
+            (operands["level"].buffer, result.buffer, status.buffer),
+        )
     launch(
         operands.device,
         ("gray/threshold.cl", kernel),
@@ -189,32 +190,37 @@ def threshold(
 
 def _pointwise(
     name: str,
-    a: GrayOperand,
-    b: float | GrayOperand | None,
+    operands: dict[str, GrayOperand],
+    scalar: float | None,
     device: DeviceContext | None,
     out: GrayBatch | None,
 ) -> GrayResult:
-    kernel_file = "gray/arithmetic.cl"
-    if b is None:
-        operands = resolve(device, gray={"a": a})
-        args = ()
-    elif isinstance(b, (np.ndarray, GrayBatch)):
-        operands = resolve(device, gray={"a": a, "b": b})
-        args = (operands["b"].buffer,)
-    else:
-        b = finite_scalar("b", b)
-        operands = resolve(device, gray={"a": a})
-        name, args = f"{name}_scalar", (b,)
-    result = target(out, operands, GrayBatch)
+    """Run a pointwise PE over gray operands, with the scalar variant when ``scalar`` is given."""
+    resolved = resolve(device, gray=operands)
+    result = target(out, resolved, GrayBatch)
+    buffers = [batch.buffer for batch in resolved.batches.values()]
+    kernel, extra = (name, ()) if scalar is None else (f"{name}_scalar", (scalar,))
     launch(
-        operands.device,
-        (kernel_file, name),
-        operands.count,
-        operands["a"].buffer,
-        *args,
+        resolved.device,
+        ("gray/arithmetic.cl", kernel),
+        resolved.count,
+        *buffers,
+        *extra,
         result.buffer,
     )
-    return operands.result(result)
+    return resolved.result(result)
+
+
+def _two_operands(
+    name: str,
+    a: GrayOperand,
+    b: float | GrayOperand,
+    device: DeviceContext | None,
+    out: GrayBatch | None,
+) -> GrayResult:
+    if isinstance(b, (np.ndarray, GrayBatch)):
+        return _pointwise(name, {"a": a, "b": b}, None, device, out)
+    return _pointwise(name, {"a": a}, finite_scalar("b", b), device, out)
 
 
 def add(
@@ -225,7 +231,7 @@ def add(
     out: GrayBatch | None = None,
 ) -> GrayResult:
     """``a + b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _pointwise("gray_add", a, b, device, out)
+    return _two_operands("gray_add", a, b, device, out)
 
 
 def sub(
@@ -236,7 +242,7 @@ def sub(
     out: GrayBatch | None = None,
 ) -> GrayResult:
     """``a - b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _pointwise("gray_sub", a, b, device, out)
+    return _two_operands("gray_sub", a, b, device, out)
 
 
 def mul(
@@ -247,11 +253,11 @@ def mul(
     out: GrayBatch | None = None,
 ) -> GrayResult:
     """``a * b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _pointwise("gray_mul", a, b, device, out)
+    return _two_operands("gray_mul", a, b, device, out)
 
 
 def abs(  # noqa: A001 - the PE is called abs
     x: GrayOperand, *, device: DeviceContext | None = None, out: GrayBatch | None = None
 ) -> GrayResult:
     """``|x|``."""
-    return _pointwise("gray_abs", x, None, device, out)
+    return _pointwise("gray_abs", {"x": x}, None, device, out)

@@ -37,16 +37,30 @@ def kernel_root() -> Path:
     )
 
 
+def device_defines(device: cl.Device) -> tuple[str, ...]:
+    """Build options a particular OpenCL implementation needs.
+
+    Oclgrind (the validation simulator) gets ``-DFOVEACL_LIBRARY_SHUFFLE``: lane moves through the
+    shuffle2() builtin, which its uninitialised-value checker handles.
+    """
+    if "oclgrind" in device.platform.name.lower():
+        return ("-DFOVEACL_LIBRARY_SHUFFLE=1",)
+    return ()
+
+
 class KernelCache:
     """Programs and kernels of one context, built on first use.
 
     Parameters
     ----------
     context : pyopencl.Context
+    device_defines : tuple of str
+        Build options every program of this device gets (see :func:`device_defines`).
     """
 
-    def __init__(self, context: cl.Context) -> None:
+    def __init__(self, context: cl.Context, device_defines: tuple[str, ...] = ()) -> None:
         self._context = context
+        self._device_defines = device_defines
         self._programs: dict[tuple[str, tuple[str, ...]], cl.Program] = {}
         self._kernels: dict[tuple[str, tuple[str, ...], str], cl.Kernel] = {}
 
@@ -69,7 +83,7 @@ class KernelCache:
         if key not in self._programs:
             root = kernel_root()
             source = (root / kernel_file).read_text()
-            options = [*BASE_OPTIONS, *defines, f"-I{root}"]
+            options = [*BASE_OPTIONS, *self._device_defines, *defines, f"-I{root}"]
             program = cl.Program(self._context, source)
             try:
                 with warnings.catch_warnings():
@@ -86,4 +100,3 @@ class KernelCache:
         if key not in self._kernels:
             self._kernels[key] = cl.Kernel(self.program(kernel_file, defines), name)
         return self._kernels[key]
-

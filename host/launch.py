@@ -42,7 +42,9 @@ def launch(
     """
     knl = device.kernels.kernel(*kernel, defines)
     knl.set_args(*(_kernel_arg(a) for a in args))
-    return cl.enqueue_nd_range_kernel(device.queue, knl, (count,), (1,))
+    event = cl.enqueue_nd_range_kernel(device.queue, knl, (count,), (1,))
+    device.hold(*args)
+    return event
 
 
 def _kernel_arg(value: cl.Buffer | float | int) -> cl.Buffer | np.generic:

@@ -130,7 +130,9 @@ def _on_device(value: object, device: DeviceContext) -> GrayBatch | BinaryBatch:
 
 
 def target(
-    out: GrayBatch | BinaryBatch | None, operands: Operands, kind: type[GrayBatch] | type[BinaryBatch]
+    out: GrayBatch | BinaryBatch | None,
+    operands: Operands,
+    kind: type[GrayBatch] | type[BinaryBatch],
 ) -> GrayBatch | BinaryBatch:
     """The batch an op writes: ``out`` (checked), or a fresh one.
 
@@ -145,7 +147,9 @@ def target(
     if not isinstance(out, kind):
         raise ValueError(f"out: expected a {kind.__name__}, got {type(out).__name__}")
     if out.device is not operands.device:
-        raise ValueError(f"out: lives on {out.device.name!r}, the operands on {operands.device.name!r}")
+        raise ValueError(
+            f"out: lives on {out.device.name!r}, the operands on {operands.device.name!r}"
+        )
     if out.count != operands.count:
         raise ValueError(f"out: holds {out.count} foveas, the operands {operands.count}")
     if any(out is batch for batch in operands.batches.values()):

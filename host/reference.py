@@ -22,7 +22,7 @@ RING = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], np.float32)
 
 def per_fovea(function: Callable[..., np.ndarray], *stacks: np.ndarray) -> np.ndarray:
     """Apply a single-fovea function to each fovea of equally long stacks."""
-    return np.stack([function(*foveas) for foveas in zip(*stacks)])
+    return np.stack([function(*foveas) for foveas in zip(*stacks, strict=True)])
 
 
 def local_average(x: np.ndarray) -> np.ndarray:
@@ -88,4 +88,4 @@ def reconstruction_iterations(marker: np.ndarray, mask: np.ndarray) -> np.ndarra
                 return steps
             current, steps = grown, steps + 1
 
-    return np.array([one(s, m) for s, m in zip(marker, mask)])
+    return np.array([one(s, m) for s, m in zip(marker, mask, strict=True)])

@@ -73,4 +73,5 @@ class StatusLines:
         """Wait for the device and decode the flags of every fovea."""
         words = np.empty(self.count, np.uint32)
         cl.enqueue_copy(self.device.queue, words, self.buffer)
+        self.device.commands_completed()
         return Flags.from_words(words)

@@ -10,7 +10,7 @@ from host.device import DeviceContext
 
 
 def _calibrated(run_batch: Callable[[int], float], min_seconds: float, repeats: int) -> float:
-    """Median seconds per iteration, with the iteration count grown until a run lasts long enough."""
+    """Median seconds per iteration; the iteration count grows until one run lasts long enough."""
     iterations = 1
     while True:
         elapsed = run_batch(iterations)

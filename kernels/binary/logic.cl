@@ -11,7 +11,8 @@
                                __global uint *restrict flags) {                                 \
         const size_t fovea = get_group_id(0);                                                       \
         const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
-        fcl_status_t status = fcl_status_init();                                                    \
+        fcl_status_t status;                                                                        \
+        fcl_status_init(&status);                                                    \
         FCL_PIPELINE                                                                                \
         for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {                                             \
             const bin_beat_t x = a[base + i];                                                       \
@@ -19,7 +20,7 @@
             if (FOVEACL_FLAGS) fcl_status_beat(&status, out, dst[base + i]);                        \
             dst[base + i] = out;                                                                    \
         }                                                                                           \
-        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(status);                                  \
+        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);                                  \
     }
 
 /* the second operand, comma included; empty for NOT */

@@ -6,16 +6,9 @@
  */
 #include "common/foveacl.h"
 
-/* 16 byte lanes to 16 bits, lane i -> bit i */
+/* 16 bytes to 16 bits, byte i -> bit i (nonzero is white) */
 inline ulong bin_bytes_to_bits(const uchar16 v) {
-    const short16 lanes = convert_short16(v != (uchar16)(0));
-    const short16 weights = (short16)(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096,
-                                      8192, 16384, (short)0x8000);
-    const short16 b = lanes & weights;
-    const short8 b8 = b.lo | b.hi;
-    const short4 b4 = b8.lo | b8.hi;
-    const short2 b2 = b4.lo | b4.hi;
-    return (ulong)(ushort)(b2.x | b2.y);
+    return fcl_lanes_to_bits(convert_int16(v != (uchar16)(0)));
 }
 
 FCL_FOVEA_KERNEL void binary_pack(__global const uchar16 *src, __global bin_row_t *dst) {
@@ -23,9 +16,11 @@ FCL_FOVEA_KERNEL void binary_pack(__global const uchar16 *src, __global bin_row_
     FCL_PIPELINE
     for (int y = 0; y < FOVEA_SIZE; ++y) {
         __global const uchar16 *row = src + (fovea * FOVEA_SIZE + y) * 8;
-        ulong words[2] = {0UL, 0UL};
+        ulong low = 0UL, high = 0UL; /* columns 0..63 and 64..127 */
         FCL_UNROLL
-        for (int j = 0; j < 8; ++j) words[j / 4] |= bin_bytes_to_bits(row[j]) << (16 * (j % 4));
-        dst[fovea * FOVEA_SIZE + y] = (bin_row_t)(words[0], words[1]);
+        for (int j = 0; j < 4; ++j) low |= bin_bytes_to_bits(row[j]) << (16 * j);
+        FCL_UNROLL
+        for (int j = 0; j < 4; ++j) high |= bin_bytes_to_bits(row[j + 4]) << (16 * j);
+        dst[fovea * FOVEA_SIZE + y] = fcl_row(low, high);
     }
 }

@@ -15,12 +15,13 @@
 
 #define RECON_MAX_PASSES (FOVEA_PIXELS + 1)
 
+/* one-column shifts of a row with zero fill, written as lane operations on the 128-bit row */
 inline bin_row_t row_west(const bin_row_t v) {
-    return (bin_row_t)(v.x << 1, (v.y << 1) | (v.x >> 63));
+    return (v << 1) | FCL_SHUFFLE2(ulong2, (bin_row_t)(0UL), v >> 63, 0, 2);
 }
 
 inline bin_row_t row_east(const bin_row_t v) {
-    return (bin_row_t)((v.x >> 1) | (v.y << 63), v.y >> 1);
+    return (v >> 1) | FCL_SHUFFLE2(ulong2, v << 63, (bin_row_t)(0UL), 1, 2);
 }
 
 inline bin_row_t row_spread(const bin_row_t v) {
@@ -37,11 +38,11 @@ inline int recon_row(__local bin_row_t *marker, __local const bin_row_t *mask, c
     FCL_PIPELINE
     for (int t = 0; t < FOVEA_SIZE; ++t) {
         const bin_row_t next = row_spread(cur) & mask[y];
-        if (all(next == cur)) break;
+        if (next.x == cur.x && next.y == cur.y) break;
         cur = next;
     }
     marker[y] = cur;
-    return any(cur != old);
+    return cur.x != old.x || cur.y != old.y;
 }
 
 FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *marker,
@@ -63,11 +64,12 @@ FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *marker,
         for (int y = FOVEA_SIZE - 1; y >= 0; --y) change |= recon_row(grown, limit, y);
         if (!change) break;
     }
-    fcl_status_t status = fcl_status_init();
+    fcl_row_status_t status;
+    fcl_row_status_init(&status);
     FCL_PIPELINE
     for (int y = 0; y < FOVEA_SIZE; ++y) {
-        if (FOVEACL_FLAGS) fcl_status_row(&status, grown[y], dst[base + y]);
+        if (FOVEACL_FLAGS) fcl_row_status(&status, grown[y], dst[base + y]);
         dst[base + y] = grown[y];
     }
-    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(status);
+    if (FOVEACL_FLAGS) flags[fovea] = fcl_row_status_word(&status);
 }

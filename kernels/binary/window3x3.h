@@ -18,28 +18,30 @@
 
 #include "common/foveacl.h"
 
+/* Lane moves are one permute each on a SIMD CPU and plain wiring on an FPGA. */
+
 /* each pixel takes its west neighbour (column - 1); FILL enters at column 0 */
 inline bin_beat_t bin_shift_west(const bin_beat_t v, const ulong fill) {
-    const bin_beat_t carry = v >> 63;
-    const ulong f = fill & 1UL;
-    return (v << 1) | (bin_beat_t)(f, carry.s0, f, carry.s2, f, carry.s4, f, carry.s6);
+    const bin_beat_t carry =
+        FCL_SHUFFLE2(ulong8, (bin_beat_t)(fill & 1UL), v >> 63, 0, 8, 0, 10, 0, 12, 0, 14);
+    return (v << 1) | carry;
 }
 
 /* each pixel takes its east neighbour (column + 1); FILL enters at column 127 */
 inline bin_beat_t bin_shift_east(const bin_beat_t v, const ulong fill) {
-    const bin_beat_t carry = v << 63;
-    const ulong f = fill << 63;
-    return (v >> 1) | (bin_beat_t)(carry.s1, f, carry.s3, f, carry.s5, f, carry.s7, f);
+    const bin_beat_t carry =
+        FCL_SHUFFLE2(ulong8, v << 63, (bin_beat_t)(fill << 63), 1, 8, 3, 8, 5, 8, 7, 8);
+    return (v >> 1) | carry;
 }
 
 /* rows r-1 of the four rows of CUR, the first coming from the last row of PREV */
 inline bin_beat_t bin_north(const bin_beat_t prev, const bin_beat_t cur) {
-    return (bin_beat_t)(prev.s67, cur.s0123, cur.s45);
+    return FCL_SHUFFLE2(ulong8, prev, cur, 6, 7, 8, 9, 10, 11, 12, 13);
 }
 
 /* rows r+1 of the four rows of CUR, the last coming from the first row of NEXT */
 inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
-    return (bin_beat_t)(cur.s23, cur.s4567, next.s01);
+    return FCL_SHUFFLE2(ulong8, cur, next, 2, 3, 4, 5, 6, 7, 8, 9);
 }
 
 /*
@@ -57,7 +59,8 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
         const size_t fovea = get_group_id(0);                                                       \
         const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
         const bin_beat_t outside = (bin_beat_t)(FILL);                                              \
-        fcl_status_t status = fcl_status_init();                                                    \
+        fcl_status_t status;                                                                        \
+        fcl_status_init(&status);                                                    \
         bin_beat_t c = src[base];                                                                   \
         bin_beat_t w = bin_shift_west(c, FILL), e = bin_shift_east(c, FILL);                        \
         bin_beat_t h = ROW_PE(w, c, e);                                                             \
@@ -78,7 +81,7 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
             e = e_next;                                                                             \
             h = h_next;                                                                             \
         }                                                                                           \
-        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(status);                                  \
+        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);                                  \
     }
 
 #endif /* FOVEACL_BINARY_WINDOW3X3_H */

@@ -62,6 +62,20 @@
 /* one work-group = one work-item = one fovea (see the header comment) */
 #define FCL_FOVEA_KERNEL __kernel __attribute__((reqd_work_group_size(1, 1, 1)))
 
+/*
+ * Lane moves.  FCL_SHUFFLE2(MASK_TYPE, a, b, i0, i1, ...) picks lanes of the concatenation a:b, like
+ * OpenCL's shuffle2(a, b, (MASK_TYPE)(i0, i1, ...)).  Under clang-based compilers (PoCL, Vitis,
+ * Intel FPGA SDK) it is __builtin_shufflevector, one IR instruction, because PoCL 3 calls its
+ * shuffle2() out of line.  Vector literals assembled from pieces are avoided on the hot paths too:
+ * Oclgrind 21.10's uninitialised-value checker crashes on them, and on some same-vector
+ * shufflevectors, so the host builds for Oclgrind with -DFOVEACL_LIBRARY_SHUFFLE (shuffle2()).
+ */
+#if defined(__clang__) && !defined(FOVEACL_LIBRARY_SHUFFLE)
+#define FCL_SHUFFLE2(MASK_TYPE, a, b, ...) __builtin_shufflevector((a), (b), __VA_ARGS__)
+#else
+#define FCL_SHUFFLE2(MASK_TYPE, a, b, ...) shuffle2((a), (b), (MASK_TYPE)(__VA_ARGS__))
+#endif
+
 /* Integer min / clamp as plain expressions: some OpenCL CPU runtimes (PoCL 3) call their min()
  * and clamp() builtins out of line, which costs a spill of the whole window per call. */
 #define FCL_MIN(a, b) ((a) < (b) ? (a) : (b))
@@ -94,6 +108,11 @@ typedef ulong8 bin_beat_t;               /* four binary rows */
 #define FOVEACL_FLAGS 0
 #endif
 
+/* a row from its two 64-bit halves (a shuffle of two broadcasts: no partially defined vector) */
+inline bin_row_t fcl_row(const ulong low, const ulong high) {
+    return FCL_SHUFFLE2(ulong2, (bin_row_t)(low), (bin_row_t)(high), 0, 2);
+}
+
 /* running status of one fovea's output, kept as vectors while the rows stream past and reduced to
  * one status word at the end */
 typedef struct {
@@ -102,9 +121,13 @@ typedef struct {
     bin_beat_t any_change;  /* OR of (output XOR previous target content) */
 } fcl_status_t;
 
-inline fcl_status_t fcl_status_init(void) {
-    fcl_status_t s = {(bin_beat_t)(~0UL), (bin_beat_t)(0UL), (bin_beat_t)(0UL)};
-    return s;
+/* Fields are set one by one and the struct is passed by pointer: a constant aggregate initialiser
+ * becomes a copy from __constant memory, which Oclgrind 21.10's uninitialised-value checker
+ * mishandles. */
+inline void fcl_status_init(fcl_status_t *s) {
+    s->all_ones = (bin_beat_t)(~0UL);
+    s->any_one = (bin_beat_t)(0UL);
+    s->any_change = (bin_beat_t)(0UL);
 }
 
 inline void fcl_status_beat(fcl_status_t *s, const bin_beat_t out, const bin_beat_t old) {
@@ -113,26 +136,70 @@ inline void fcl_status_beat(fcl_status_t *s, const bin_beat_t out, const bin_bea
     s->any_change |= out ^ old;
 }
 
-inline void fcl_status_row(fcl_status_t *s, const bin_row_t out, const bin_row_t old) {
-    fcl_status_beat(s, (bin_beat_t)(out, out, out, out), (bin_beat_t)(old, old, old, old));
+/*
+ * Horizontal reductions use same-width shuffles (a butterfly) rather than .lo/.hi halving; Oclgrind
+ * 21.10's uninitialised-value checker crashes on lane extracts from narrowed vectors.
+ */
+inline ulong fcl_and_lanes(bin_beat_t v) {
+    v &= FCL_SHUFFLE2(ulong8, v, v, 4, 5, 6, 7, 0, 1, 2, 3);
+    v &= FCL_SHUFFLE2(ulong8, v, v, 2, 3, 0, 1, 6, 7, 4, 5);
+    v &= FCL_SHUFFLE2(ulong8, v, v, 1, 0, 3, 2, 5, 4, 7, 6);
+    return v.s0;
 }
 
-inline ulong fcl_and_lanes(const bin_beat_t v) {
-    const ulong4 v4 = v.lo & v.hi;
-    const ulong2 v2 = v4.lo & v4.hi;
-    return v2.x & v2.y;
+inline ulong fcl_or_lanes(bin_beat_t v) {
+    v |= FCL_SHUFFLE2(ulong8, v, v, 4, 5, 6, 7, 0, 1, 2, 3);
+    v |= FCL_SHUFFLE2(ulong8, v, v, 2, 3, 0, 1, 6, 7, 4, 5);
+    v |= FCL_SHUFFLE2(ulong8, v, v, 1, 0, 3, 2, 5, 4, 7, 6);
+    return v.s0;
 }
 
-inline ulong fcl_or_lanes(const bin_beat_t v) {
-    const ulong4 v4 = v.lo | v.hi;
-    const ulong2 v2 = v4.lo | v4.hi;
-    return v2.x | v2.y;
+/* OR of the 16 lanes of v */
+inline int fcl_or_lanes16(int16 v) {
+    v |= FCL_SHUFFLE2(uint16, v, v, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
+    v |= FCL_SHUFFLE2(uint16, v, v, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
+    v |= FCL_SHUFFLE2(uint16, v, v, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
+    v |= FCL_SHUFFLE2(uint16, v, v, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
+    return v.s0;
 }
 
-inline uint fcl_status_word(const fcl_status_t s) {
-    return (fcl_and_lanes(s.all_ones) == ~0UL ? FCL_FLAG_WHITE : 0u) |
-           (fcl_or_lanes(s.any_one) == 0UL ? FCL_FLAG_BLACK : 0u) |
-           (fcl_or_lanes(s.any_change) != 0UL ? FCL_FLAG_CHANGE : 0u);
+/* 16 comparison lanes (-1 true, 0 false) to 16 bits, lane i -> bit i */
+inline uint fcl_lanes_to_bits(const int16 lanes) {
+    const int16 weights = (int16)(1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 8192,
+                                  16384, 32768);
+    return (uint)fcl_or_lanes16(lanes & weights);
+}
+
+inline uint fcl_flags_word(const ulong all_ones, const ulong any_one, const ulong any_change) {
+    return (all_ones == ~0UL ? FCL_FLAG_WHITE : 0u) | (any_one == 0UL ? FCL_FLAG_BLACK : 0u) |
+           (any_change != 0UL ? FCL_FLAG_CHANGE : 0u);
+}
+
+inline uint fcl_status_word(const fcl_status_t *s) {
+    return fcl_flags_word(fcl_and_lanes(s->all_ones), fcl_or_lanes(s->any_one),
+                          fcl_or_lanes(s->any_change));
+}
+
+/* the same status, for kernels that produce one 128-bit row at a time */
+typedef struct {
+    bin_row_t all_ones, any_one, any_change;
+} fcl_row_status_t;
+
+inline void fcl_row_status_init(fcl_row_status_t *s) {
+    s->all_ones = (bin_row_t)(~0UL);
+    s->any_one = (bin_row_t)(0UL);
+    s->any_change = (bin_row_t)(0UL);
+}
+
+inline void fcl_row_status(fcl_row_status_t *s, const bin_row_t out, const bin_row_t old) {
+    s->all_ones &= out;
+    s->any_one |= out;
+    s->any_change |= out ^ old;
+}
+
+inline uint fcl_row_status_word(const fcl_row_status_t *s) {
+    return fcl_flags_word(s->all_ones.x & s->all_ones.y, s->any_one.x | s->any_one.y,
+                          s->any_change.x | s->any_change.y);
 }
 
 #endif /* FOVEACL_H */

@@ -30,4 +30,5 @@ GRAY_POINTWISE_KERNEL(gray_mul, TWO_FOVEAS, x * b[base + i])
 GRAY_POINTWISE_KERNEL(gray_add_scalar, ONE_SCALAR, x + s)
 GRAY_POINTWISE_KERNEL(gray_sub_scalar, ONE_SCALAR, x - s)
 GRAY_POINTWISE_KERNEL(gray_mul_scalar, ONE_SCALAR, x * s)
-GRAY_POINTWISE_KERNEL(gray_abs, NO_OPERAND, fabs(x))
+/* |x| by clearing the sign bit: exact, and no out-of-line fabs() call on PoCL 3 */
+GRAY_POINTWISE_KERNEL(gray_abs, NO_OPERAND, as_float16(as_uint16(x) & (uint16)(0x7fffffffu)))

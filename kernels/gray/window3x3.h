@@ -30,12 +30,16 @@ typedef struct {
     gray_vec_t w, c, e;
 } gray_taps_t;
 
+/* the row's 16 pixels of STRIP and their west / east neighbours (one permute each on a SIMD CPU,
+ * plain wiring on an FPGA) */
 inline gray_taps_t gray_taps(__global const gray_vec_t *row, const int strip) {
     const gray_vec_t v = row[strip];
-    const float before = strip > 0 ? row[strip - 1].sf : v.s0;
-    const float after = strip < GRAY_VECS_PER_ROW - 1 ? row[strip + 1].s0 : v.sf;
-    const gray_taps_t t = {(gray_vec_t)(before, v.s0123, v.s456789ab, v.scde), v,
-                           (gray_vec_t)(v.s123, v.s456789ab, v.scdef, after)};
+    const gray_vec_t before = (gray_vec_t)(strip > 0 ? row[strip - 1].sf : v.s0);
+    const gray_vec_t after = (gray_vec_t)(strip < GRAY_VECS_PER_ROW - 1 ? row[strip + 1].s0 : v.sf);
+    const gray_taps_t t = {
+        FCL_SHUFFLE2(uint16, before, v, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30),
+        v,
+        FCL_SHUFFLE2(uint16, v, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16)};
     return t;
 }
 

@@ -1,0 +1,74 @@
+"""Run every kernel of the suite once, on small batches, and check the results.
+
+Run by test_oclgrind.py under ``oclgrind --data-races --uninitialized``; Oclgrind interprets each
+kernel and reports invalid accesses, races and uninitialised reads in its log.  Exits non-zero when
+a result is wrong or the device is not Oclgrind's.  Arguments, if any, name the ops to run.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from host import BinaryBatch, GrayBatch, binary, default_device, gray, reference
+
+
+def main() -> int:
+    device = default_device()
+    if "oclgrind" not in device.device.platform.name.lower():
+        print(f"expected the Oclgrind platform, got {device.name}", file=sys.stderr)
+        return 3
+    rng = np.random.default_rng(7)
+    x = rng.integers(0, 256, (2, 128, 128)).astype(np.float32)
+    y = rng.integers(0, 256, (2, 128, 128)).astype(np.float32)
+    a = rng.random((2, 128, 128)) < 0.5
+    b = rng.random((2, 128, 128)) < 0.6
+    marker = np.zeros_like(a)
+    marker[:, 60:64, 60:64] = True
+    g, g2 = GrayBatch.from_numpy(x), GrayBatch.from_numpy(y)
+    p, q, m = BinaryBatch.from_numpy(a), BinaryBatch.from_numpy(b), BinaryBatch.from_numpy(marker)
+    checks = {
+        "local_average": (lambda: gray.local_average(g), lambda: reference.local_average(x)),
+        "diffusion": (lambda: gray.diffusion(g, 2), lambda: reference.diffusion(x, 2)),
+        "edge": (lambda: gray.edge(g, 45), lambda: reference.edge(x, 45)),
+        "threshold": (lambda: gray.threshold(g, 100.0), lambda: x > 100.0),
+        "threshold_map": (lambda: gray.threshold(g, g2, flags=True)[0], lambda: x > y),
+        "add": (lambda: gray.add(g, g2), lambda: x + y),
+        "sub": (lambda: gray.sub(g, 3.0), lambda: x - 3.0),
+        "mul": (lambda: gray.mul(g, g2), lambda: x * y),
+        "abs": (lambda: gray.abs(gray.sub(g, g2)), lambda: np.abs(x - y)),
+        "erode": (lambda: binary.erode(p, flags=True)[0], lambda: reference.erode(a)),
+        "erode_cross": (lambda: binary.erode(p, cross=True), lambda: reference.erode(a, True)),
+        "dilate": (lambda: binary.dilate(p), lambda: reference.dilate(a)),
+        "dilate_cross": (
+            lambda: binary.dilate(p, cross=True, flags=True)[0],
+            lambda: reference.dilate(a, True),
+        ),
+        "remove_single_pixels": (
+            lambda: binary.remove_single_pixels(p),
+            lambda: reference.remove_single_pixels(a),
+        ),
+        "reconstruct": (
+            lambda: binary.reconstruct(m, q, flags=True)[0],
+            lambda: reference.reconstruct(marker, b),
+        ),
+        "and": (lambda: binary.logic_and(p, q, flags=True)[0], lambda: a & b),
+        "or": (lambda: binary.logic_or(p, q), lambda: a | b),
+        "xor": (lambda: binary.logic_xor(p, q), lambda: a ^ b),
+        "not": (lambda: binary.logic_not(p), lambda: ~a),
+        "pack/unpack": (lambda: binary.pack(a), lambda: a),
+    }
+    only = sys.argv[1:] or list(checks)
+    wrong = []
+    for name in only:
+        ours, expected = checks[name]
+        print(f"running {name}", file=sys.stderr, flush=True)
+        if not np.array_equal(ours().to_numpy(), expected()):
+            wrong.append(name)
+    print(f"ran {len(only)} ops under {device.name}; wrong: {wrong or 'none'}")
+    return 1 if wrong else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,94 @@
+"""The device layer: choosing devices, reuse, listing, and the errors for missing platforms."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pyopencl as cl
+import pytest
+
+import host.device
+from host import KernelBuildError, NoOpenCLPlatformError, default_device, list_devices, open_device
+
+
+def test_default_device_is_pocl_cpu_and_is_reused(monkeypatch):
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    first = default_device()
+    assert "portable computing language" in first.device.platform.name.lower()
+    assert first.device.type & cl.device_type.CPU
+    assert default_device() is first and open_device() is first
+
+
+def test_specs_by_index_and_by_name(monkeypatch):
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    pocl = default_device()
+    assert open_device("0:0").device == cl.get_platforms()[0].get_devices()[0]
+    assert open_device("portable").device.platform == pocl.device.platform
+    assert open_device(pocl.device.name.split()[0]).device.name == open_device("0:0").device.name
+
+
+def test_environment_variable_is_honoured(monkeypatch):
+    monkeypatch.setenv("PYOPENCL_CTX", "no-such-device-anywhere")
+    with pytest.raises(NoOpenCLPlatformError, match=r"no-such-device-anywhere.*available: 0:"):
+        open_device()
+
+
+def test_unknown_spec_lists_what_there_is():
+    with pytest.raises(NoOpenCLPlatformError, match=r"no OpenCL platform matches '7'"):
+        open_device("7:0")
+
+
+def test_no_platform_says_how_to_install_pocl(monkeypatch):
+    def no_platform():
+        raise cl.LogicError("clGetPlatformIDs failed: PLATFORM_NOT_FOUND_KHR")
+
+    monkeypatch.setattr(host.device.cl, "get_platforms", no_platform)
+    with pytest.raises(NoOpenCLPlatformError, match=r"pip install pocl-binary-distribution"):
+        open_device("0:0")
+    monkeypatch.setattr(host.device.cl, "get_platforms", lambda: [])
+    with pytest.raises(NoOpenCLPlatformError, match=r"no OpenCL platform found"):
+        list_devices()
+
+
+def test_no_platform_from_the_command_line():
+    """A real process whose OpenCL loader finds nothing: a message and exit 2, not a traceback."""
+    script = (
+        "import sys, pyopencl\n"
+        "def none(): raise pyopencl.LogicError('clGetPlatformIDs failed: PLATFORM_NOT_FOUND_KHR')\n"
+        "pyopencl.get_platforms = none\n"
+        "from host.cli import main\n"
+        "sys.exit(main(['devices']))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 2, done.stderr
+    assert "no OpenCL platform found" in done.stderr and "pocl-binary-distribution" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_list_devices_describes_the_default():
+    infos = list_devices()
+    pocl = [d for d in infos if "Portable" in d.platform]
+    assert pocl and pocl[0].local_memory_bytes > 0 and pocl[0].compute_units >= 1
+    assert pocl[0].opencl_version.startswith("OpenCL")
+
+
+def test_programs_are_built_once_per_device(device):
+    first = device.kernels.program("binary/erode.cl")
+    assert device.kernels.program("binary/erode.cl") is first
+    assert device.kernels.kernel("binary/erode.cl", "binary_erode") is device.kernels.kernel(
+        "binary/erode.cl", "binary_erode"
+    )
+
+
+def test_build_failure_carries_file_name_and_log(device, tmp_path, monkeypatch):
+    (tmp_path / "common").mkdir()
+    (tmp_path / "common" / "foveacl.h").write_text("")
+    (tmp_path / "broken.cl").write_text("__kernel void k(__global int *a) { a[0] = b; }\n")
+    monkeypatch.setattr("host.kernel_cache.kernel_root", lambda: tmp_path)
+    cache = type(device.kernels)(device.context)
+    with pytest.raises(KernelBuildError) as raised:
+        cache.program("broken.cl")
+    assert raised.value.kernel_file == "broken.cl"
+    assert "broken.cl" in str(raised.value) and "b" in raised.value.log
+    assert "undeclared" in raised.value.log.lower() or "error" in raised.value.log.lower()

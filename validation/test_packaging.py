@@ -1,0 +1,83 @@
+"""A normal (non-editable) install ships the kernels: build the wheel, install it, run an op."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import sysconfig
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+SMOKE = """
+import sys, numpy as np, cv2
+import host
+from host import gray
+from host.kernel_cache import kernel_root
+assert host.__file__.startswith(sys.prefix), host.__file__
+assert str(kernel_root()).startswith(sys.prefix), kernel_root()
+x = np.random.default_rng(0).integers(0, 256, (2, 128, 128)).astype(np.float32)
+ref = np.stack([cv2.blur(f, (3, 3), borderType=cv2.BORDER_REPLICATE) for f in x])
+assert np.array_equal(gray.local_average(x), ref)
+print("installed kernels at", kernel_root())
+"""
+
+
+@pytest.mark.slow
+def test_wheel_installs_and_runs_an_op(tmp_path):
+    wheels = tmp_path / "wheels"
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "--wheel-dir",
+            str(wheels),
+            str(ROOT),
+        ],
+        check=True,
+        capture_output=True,
+        cwd=tmp_path,
+    )
+    (wheel,) = wheels.glob("foveacl-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "host/kernels/common/foveacl.h" in names and "host/kernels/binary/erode.cl" in names
+
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    site = subprocess.run(
+        [python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    # the dependencies come from this environment; foveacl itself only from the wheel
+    Path(site, "dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "--python",
+            str(python),
+            "install",
+            "--no-deps",
+            "--no-index",
+            str(wheel),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    done = subprocess.run([python, "-c", SMOKE], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    console = subprocess.run(
+        [venv / "bin" / "foveacl", "devices"], capture_output=True, text=True, cwd=tmp_path
+    )
+    assert console.returncode == 0 and "Portable Computing Language" in console.stdout
