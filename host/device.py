@@ -7,7 +7,10 @@ spec and no environment variable it opens PoCL's CPU device, the embedded defaul
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import pyopencl as cl
@@ -48,11 +51,17 @@ class DeviceContext:
     kernels: KernelCache = field(repr=False)
     retain_buffers: bool = False
     _in_flight: list = field(default_factory=list, repr=False)
+    _launch_log: list | None = field(default=None, repr=False)
 
     @property
     def name(self) -> str:
         """``"platform / device"``, as ``foveacl devices`` prints it."""
         return f"{self.device.platform.name.strip()} / {self.device.name.strip()}"
+
+    @functools.cached_property
+    def unused_flags_buffer(self) -> cl.Buffer:
+        """A one-word buffer for the flags argument of kernels built without status lines."""
+        return cl.Buffer(self.context, cl.mem_flags.READ_WRITE, 4)
 
     def finish(self) -> None:
         """Wait until every command enqueued on this device has completed."""
@@ -69,6 +78,24 @@ class DeviceContext:
         self._in_flight.extend(objects)
         if len(self._in_flight) > MAX_HELD and not self.retain_buffers:
             self.finish()
+
+    @contextlib.contextmanager
+    def record_launches(self) -> Iterator[list[tuple[str, cl.Event]]]:
+        """Collect (kernel name, completion event) of every launch made inside the block.
+
+        The events carry OpenCL profiling times (the queue is created with profiling on), so
+        :func:`device_seconds` can tell kernel time from host overhead.
+        """
+        previous, self._launch_log = self._launch_log, []
+        try:
+            yield self._launch_log
+        finally:
+            self._launch_log = previous
+
+    def log_launch(self, name: str, event: cl.Event) -> None:
+        """Called by :func:`host.launch.launch` for every enqueued kernel."""
+        if self._launch_log is not None:
+            self._launch_log.append((name, event))
 
     def commands_completed(self) -> None:
         """Tell the context that a blocking transfer has just waited for every earlier command."""
@@ -214,6 +241,11 @@ def _kind(device_type: int) -> str:
         if device_type & flag:
             return name
     return "other"
+
+
+def device_seconds(launches: list[tuple[str, cl.Event]]) -> float:
+    """Total kernel execution time of completed launches, from their profiling events."""
+    return sum(event.profile.end - event.profile.start for _name, event in launches) * 1e-9
 
 
 def list_devices() -> list[DeviceInfo]:

@@ -40,16 +40,17 @@ def launch(
     pyopencl.Event
         Completion of the launch: the "operation done" interrupt of the hardware.
     """
-    knl = device.kernels.kernel(*kernel, defines)
-    knl.set_args(*(_kernel_arg(a) for a in args))
+    knl = device.kernels.kernel(kernel[0], kernel[1], defines)
+    knl.set_args(*[_kernel_arg(a) for a in args])
     event = cl.enqueue_nd_range_kernel(device.queue, knl, (count,), (1,))
     device.hold(*args)
+    device.log_launch(kernel[1], event)
     return event
 
 
 def _kernel_arg(value: cl.Buffer | float | int) -> cl.Buffer | np.generic:
-    if isinstance(value, float):
+    if type(value) is float:
         return np.float32(value)
-    if isinstance(value, int):
+    if type(value) is int:
         return np.int32(value)
     return value

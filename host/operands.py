@@ -75,50 +75,51 @@ def resolve(
         An operand of the wrong kind, shape, dtype or value; batches on different devices; fovea
         counts that differ.
     """
-    checked: dict[str, object] = {}
-    first_is_single = None
-    for kind, batch_type, check, operands in (
-        ("gray", GrayBatch, gray_array, gray or {}),
-        ("binary", BinaryBatch, binary_array, binary or {}),
+    batches: dict[str, GrayBatch | BinaryBatch] = {}
+    arrays: dict[str, np.ndarray] = {}
+    counts: list[tuple[str, int]] = []
+    squeeze = None
+    for batch_type, check, operands in (
+        (GrayBatch, gray_array, gray),
+        (BinaryBatch, binary_array, binary),
     ):
-        for name, value in operands.items():
-            if isinstance(value, (GrayBatch, BinaryBatch)):
-                if not isinstance(value, batch_type):
-                    raise ValueError(
-                        f"{name}: expected a {kind} operand, got a {type(value).__name__}"
-                    )
-                checked[name] = value
+        for name, value in (operands or {}).items():
+            if isinstance(value, batch_type):
+                batches[name] = value
+                counts.append((name, value.count))
+            elif isinstance(value, (GrayBatch, BinaryBatch)):
+                kind = "gray" if batch_type is GrayBatch else "binary"
+                raise ValueError(f"{name}: expected a {kind} operand, got a {type(value).__name__}")
             else:
-                checked[name] = check(name, value)
-            if first_is_single is None:
-                first_is_single = isinstance(value, np.ndarray) and value.ndim == 2
+                arrays[name] = check(name, value)
+                counts.append((name, len(arrays[name])))
+            if squeeze is None:
+                squeeze = isinstance(value, np.ndarray) and value.ndim == 2
 
-    batch_devices = {
-        id(v.device): v.device for v in checked.values() if not isinstance(v, np.ndarray)
-    }
-    if len(batch_devices) > 1:
-        raise ValueError("operands: the batches live on different devices")
-    if batch_devices:
-        (batch_device,) = batch_devices.values()
+    if batches:
+        batch_device = next(iter(batches.values())).device
+        if any(b.device is not batch_device for b in batches.values()):
+            raise ValueError("operands: the batches live on different devices")
         if device is not None and device is not batch_device:
             raise ValueError(
                 f"device: the batches live on {batch_device.name!r}, not on {device.name!r}"
             )
         device = batch_device
-    device = device or default_device()
+    elif device is None:
+        device = default_device()
 
-    names = list(checked)
-    count = len(checked[names[0]])
-    for name in names[1:]:
-        if len(checked[name]) != count:
+    first_name, count = counts[0]
+    for name, other in counts[1:]:
+        if other != count:
             raise ValueError(
-                f"{name}: a batch of {len(checked[name])} foveas, expected {count} to match "
-                f"{names[0]}"
+                f"{name}: a batch of {other} foveas, expected {count} to match {first_name}"
             )
 
-    batches = {name: _on_device(value, device) for name, value in checked.items()}
-    as_numpy = all(isinstance(v, np.ndarray) for v in checked.values())
-    return Operands(device, count, batches, as_numpy, bool(first_is_single))
+    for name, array in arrays.items():
+        batches[name] = _on_device(array, device)
+    in_argument_order = {name: batches[name] for name, _ in counts}
+    as_numpy = len(arrays) == len(counts)
+    return Operands(device, count, in_argument_order, as_numpy, bool(squeeze))
 
 
 def _on_device(value: object, device: DeviceContext) -> GrayBatch | BinaryBatch:

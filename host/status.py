@@ -55,14 +55,19 @@ class StatusLines:
     count : int
         Foveas in the launch.
     enabled : bool
-        Build the kernel with the status lines; otherwise the buffer is passed but not written.
+        Build the kernel with the status lines; otherwise the kernel variant without them is used
+        and gets the device's small placeholder buffer, which it never touches.
     """
 
     def __init__(self, device: DeviceContext, count: int, enabled: bool) -> None:
         self.device = device
         self.enabled = enabled
-        self.buffer = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 4 * count)
         self.count = count
+        self.buffer = (
+            cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 4 * count)
+            if enabled
+            else device.unused_flags_buffer
+        )
 
     @property
     def defines(self) -> tuple[str, ...]:

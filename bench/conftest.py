@@ -1,0 +1,28 @@
+"""Fixtures of the benchmark suite: sample foveas resident on the device, per batch size."""
+
+from __future__ import annotations
+
+import functools
+
+import pytest
+
+from host import default_device
+from host.catalogue import DeviceSamples
+from host.samples import sample_foveas
+
+BATCH_SIZES = (1, 16, 256, 1024)
+
+
+@functools.cache
+def samples(count: int):
+    return sample_foveas(count, seed=0)
+
+
+@functools.cache
+def device_samples(count: int) -> DeviceSamples:
+    return DeviceSamples.upload(samples(count), default_device())
+
+
+@pytest.fixture(scope="session")
+def device():
+    return default_device()
