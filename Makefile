@@ -20,7 +20,7 @@ test: $(INSTALLED)
 	$(BIN)/python -m pytest
 
 bench: $(INSTALLED)
-	$(BIN)/python -m pytest bench -p no:randomly --benchmark-json=bench/results.json
+	$(BIN)/python -m pytest bench --benchmark-json=bench/results.json
 	$(BIN)/python bench/report.py bench/results.json bench/RESULTS.md
 
 lint: $(INSTALLED)

@@ -55,13 +55,13 @@ def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], 
         info = entry["extra_info"]
         per_fovea = 1e9 / (info["launches"] * info["batch"])
         if info["kind"] == "foveacl":
-            wall[info["op"]][info["batch"]] = entry["stats"]["median"] * per_fovea
-            if "kernel_seconds_median" in info:
-                kernel[info["op"]][info["batch"]] = info["kernel_seconds_median"] * per_fovea
+            wall[info["op"]][info["batch"]] = entry["stats"]["min"] * per_fovea
+            if "kernel_seconds_min" in info:
+                kernel[info["op"]][info["batch"]] = info["kernel_seconds_min"] * per_fovea
         elif info["kind"] == "opencv":
-            opencv[info["op"]] = entry["stats"]["median"] * 1e9
+            opencv[info["op"]] = entry["stats"]["min"] * per_fovea
         elif info["kind"] == "floor":
-            floor[info["batch"]] = entry["stats"]["median"] * per_fovea
+            floor[info["batch"]] = entry["stats"]["min"] * per_fovea
     return wall, kernel, opencv, floor, data.get("machine_info", {})
 
 
@@ -113,9 +113,11 @@ def render(wall: Table, kernel: Table, opencv, floor, machine: dict) -> str:
         f"Python {platform.python_version()}",
         "- A round queues launches of one op on a device-resident batch and waits once. "
         "**Kernel time** sums the launches' OpenCL profiling events; **wall time** is the round's "
-        "duration, Python API overhead included. Both are divided by launches x foveas.",
-        "- OpenCV: one call on one 128x128 fovea (float32 gray, uint8 binary; scikit-image for "
-        "reconstruct).",
+        "duration, Python API overhead included. Both are divided by launches x foveas. Every "
+        "figure is the best of 15 rounds: on this shared 2-core VM medians move by 30% between "
+        "runs (OpenCV's 3x3 blur alone between 12 and 24 us a call), minima much less.",
+        "- OpenCV: per call on one 128x128 fovea, from rounds of back-to-back calls (float32 gray, "
+        "uint8 binary; scikit-image for reconstruct).",
         "- FPGA: the paper's Spartan-6 from the cycle model (gray op 16,384 cycles at 150 MHz, "
         "binary op 129 cycles; reconstruct: the parallel iterations the sample masks need "
         "x 0.86 us).",

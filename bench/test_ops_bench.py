@@ -10,7 +10,7 @@ moves (2 KiB in, 2 KiB out per fovea).
 
 from __future__ import annotations
 
-import statistics
+import time
 
 import numpy as np
 import pytest
@@ -20,12 +20,54 @@ from host import binary
 from host.catalogue import OPS
 from host.device import device_seconds
 
-ROUNDS = 7
+ROUNDS = 15
 
 
 def launches_per_round(count: int) -> int:
     """Enough launches that a round of the cheapest op lasts a few milliseconds."""
     return max(2, 4096 // count)
+
+
+# OpenCV and the memory floor run first, before the OpenCL runtime starts its worker threads.
+
+
+@pytest.mark.parametrize("spec", OPS, ids=[spec.name for spec in OPS])
+def test_opencv(benchmark, spec):
+    """Back-to-back reference calls on one fovea, like the device's back-to-back launches."""
+    call = spec.reference_call(samples(1))
+    calls = max(1, round(0.002 / _seconds_per_call(call)))
+
+    def round_of_calls():
+        for _ in range(calls):
+            call()
+
+    benchmark.group = spec.name
+    benchmark.extra_info.update(kind="opencv", op=spec.name, batch=1, launches=calls)
+    benchmark.pedantic(round_of_calls, rounds=ROUNDS, warmup_rounds=1)
+
+
+def _seconds_per_call(call) -> float:
+    start = time.perf_counter()
+    call()
+    return max(time.perf_counter() - start, 1e-7)
+
+
+@pytest.mark.parametrize("count", BATCH_SIZES)
+def test_memory_floor(benchmark, count):
+    """Copy 2 KiB per fovea into another 2 KiB: the traffic of one standalone binary op."""
+    source = np.ones(count * 512, np.uint32)
+    target = np.empty_like(source)
+    copies = launches_per_round(count)
+
+    def round_of_copies():
+        for _ in range(copies):
+            np.copyto(target, source)
+
+    benchmark.group = "memory floor"
+    benchmark.extra_info.update(
+        kind="floor", op="copy 4 KiB per fovea", batch=count, launches=copies
+    )
+    benchmark.pedantic(round_of_copies, rounds=ROUNDS, warmup_rounds=1)
 
 
 @pytest.mark.parametrize("count", BATCH_SIZES)
@@ -50,16 +92,8 @@ def test_op(benchmark, device, spec, count):
         unit=spec.unit,
         batch=count,
         launches=launches,
-        kernel_seconds_median=statistics.median(kernel_seconds[1:]),
+        kernel_seconds_min=min(kernel_seconds[1:]),
     )
-
-
-@pytest.mark.parametrize("spec", OPS, ids=[spec.name for spec in OPS])
-def test_opencv(benchmark, spec):
-    call = spec.reference_call(samples(1))
-    benchmark.group = spec.name
-    benchmark.extra_info.update(kind="opencv", op=spec.name, batch=1, launches=1)
-    benchmark(call)
 
 
 @pytest.mark.parametrize("count", BATCH_SIZES)
@@ -70,21 +104,3 @@ def test_pack_unpack(benchmark, device, count):
         kind="foveacl", op="binary.pack+unpack", unit="dma", batch=count, launches=1
     )
     benchmark(lambda: binary.unpack(binary.pack(bits)))
-
-
-@pytest.mark.parametrize("count", BATCH_SIZES)
-def test_memory_floor(benchmark, count):
-    """Copy 2 KiB per fovea into another 2 KiB: the traffic of one standalone binary op."""
-    source = np.ones(count * 512, np.uint32)
-    target = np.empty_like(source)
-    copies = launches_per_round(count)
-
-    def round_of_copies():
-        for _ in range(copies):
-            np.copyto(target, source)
-
-    benchmark.group = "memory floor"
-    benchmark.extra_info.update(
-        kind="floor", op="copy 4 KiB per fovea", batch=count, launches=copies
-    )
-    benchmark.pedantic(round_of_copies, rounds=ROUNDS, warmup_rounds=1)

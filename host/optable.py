@@ -61,13 +61,18 @@ def measure_ops(
     """
     device = device or default_device()
     model = model or FpgaModel()
+    specs = ops or OPS
     samples = sample_foveas(count, seed)
+    # the references first, while the OpenCL runtime's worker threads are still idle
+    references = {spec.name: spec.reference(samples) for spec in specs}
+    reference_seconds = {
+        spec.name: call_seconds(spec.reference_call(samples), min_seconds) for spec in specs
+    }
     on_device = DeviceSamples.upload(samples, device)
     rows = []
-    for spec in ops or OPS:
-        ok, error = matches(spec.run(on_device).to_numpy(), spec.reference(samples), spec.exact)
+    for spec in specs:
+        ok, error = matches(spec.run(on_device).to_numpy(), references[spec.name], spec.exact)
         seconds = device_seconds(lambda spec=spec: spec.run(on_device), device, min_seconds)
-        reference_seconds = call_seconds(spec.reference_call(samples), min_seconds)
         rows.append(
             OpRow(
                 op=spec.name,
@@ -75,7 +80,7 @@ def measure_ops(
                 matches_reference=ok,
                 max_abs_error=error,
                 ns_per_fovea_op=seconds / count * 1e9,
-                reference_ns_per_call=reference_seconds * 1e9,
+                reference_ns_per_call=reference_seconds[spec.name] * 1e9,
                 fpga_ns_per_op=spec.fpga_seconds(model, samples) * 1e9,
             )
         )

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import statistics
 import time
 from collections.abc import Callable
 
@@ -10,15 +9,17 @@ from host.device import DeviceContext
 
 
 def _calibrated(run_batch: Callable[[int], float], min_seconds: float, repeats: int) -> float:
-    """Median seconds per iteration; the iteration count grows until one run lasts long enough."""
+    """Best seconds per iteration over ``repeats`` runs, each grown until it lasts long enough.
+
+    The minimum, not the median: on a shared machine interference only ever adds time.
+    """
     iterations = 1
     while True:
         elapsed = run_batch(iterations)
         if elapsed >= min_seconds or iterations >= 1 << 20:
             break
         iterations *= 2 if elapsed <= 0 else max(2, min(10, int(min_seconds / elapsed) + 1))
-    samples = [run_batch(iterations) / iterations for _ in range(repeats)]
-    return statistics.median(samples)
+    return min(run_batch(iterations) / iterations for _ in range(repeats))
 
 
 def device_seconds(
@@ -46,7 +47,7 @@ def device_seconds(
 
 
 def call_seconds(call: Callable[[], object], min_seconds: float = 0.05, repeats: int = 5) -> float:
-    """Median seconds per call of a synchronous function (a reference OpenCV call)."""
+    """Seconds per call of a synchronous function (a reference OpenCV call), best of the runs."""
     call()
 
     def run_batch(iterations: int) -> float:
