@@ -65,6 +65,10 @@ def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], 
     return wall, kernel, opencv, floor, data.get("machine_info", {})
 
 
+def _verdict(value: float, target: float) -> str:
+    return "met" if value <= target else "MISSED"
+
+
 def _cells(row: dict[int, float], batches: list[int]) -> str:
     return " | ".join(f"{row[b]:,.0f}" if b in row else "-" for b in batches)
 
@@ -170,26 +174,19 @@ def render(wall: Table, kernel: Table, opencv, floor, machine: dict) -> str:
             + " |"
         )
     lines += ["", f"## Targets (batch {TARGET_BATCH})", ""]
-    for name in WINDOW_BINARY:
-        k, w = kernel.get(name, {}).get(TARGET_BATCH), wall.get(name, {}).get(TARGET_BATCH)
-        if k is not None:
-            lines.append(
-                f"- {name}: kernel {k:,.0f} ns per fovea-op (**"
-                f"{'met' if k <= BINARY_TARGET_NS else 'MISSED'}**, target <= "
-                f"{BINARY_TARGET_NS:.0f} ns, {fpga[name] / k:.1f}x the FPGA); wall {w:,.0f} ns "
-                f"(**{'met' if w <= BINARY_TARGET_NS else 'MISSED'}**)"
-            )
     blur = opencv.get("gray.local_average")
-    for name in WINDOW_GRAY:
-        k, w = kernel.get(name, {}).get(TARGET_BATCH), wall.get(name, {}).get(TARGET_BATCH)
-        if k is not None:
-            lines.append(
-                f"- {name}: kernel {k:,.0f} ns per fovea-op (**"
-                f"{'met' if k <= GRAY_TARGET_NS else 'MISSED'}**, target <= "
-                f"{GRAY_TARGET_NS:,.0f} ns, {fpga[name] / k:.1f}x the FPGA); wall {w:,.0f} ns "
-                f"(**{'met' if w <= GRAY_TARGET_NS else 'MISSED'}**); one cv2.blur call "
-                f"{blur:,.0f} ns"
-            )
+    for names, target, anchor in (
+        (WINDOW_BINARY, BINARY_TARGET_NS, ""),
+        (WINDOW_GRAY, GRAY_TARGET_NS, f"; one cv2.blur call {blur:,.0f} ns" if blur else ""),
+    ):
+        for name in names:
+            k, w = kernel.get(name, {}).get(TARGET_BATCH), wall.get(name, {}).get(TARGET_BATCH)
+            if k is not None and w is not None:
+                lines.append(
+                    f"- {name}: kernel {k:,.0f} ns per fovea-op (**{_verdict(k, target)}**, "
+                    f"target <= {target:,.0f} ns, {fpga[name] / k:.1f}x the FPGA); wall "
+                    f"{w:,.0f} ns (**{_verdict(w, target)}**){anchor}"
+                )
     return "\n".join(lines) + "\n"
 
 

@@ -136,7 +136,13 @@ def _edge_spec(orientation: int) -> OpSpec:
     )
 
 
-def _binary_spec(name: str, run, ref, call, fpga=_binary_op) -> OpSpec:
+def _binary_spec(
+    name: str,
+    run: Callable[[DeviceSamples], BinaryBatch],
+    ref: Callable[[SampleFoveas], np.ndarray],
+    call: Callable[[SampleFoveas], Callable[[], object]],
+    fpga: Callable[[FpgaModel, SampleFoveas], float] = _binary_op,
+) -> OpSpec:
     return OpSpec(name, "binary", run, ref, call, True, fpga)
 
 

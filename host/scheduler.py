@@ -24,7 +24,7 @@ import numpy as np
 from host import binary, gray
 from host.batch import BinaryBatch, GrayBatch
 from host.device import DeviceContext
-from host.fpga_model import FpgaModel, Stream, frame_budget
+from host.fpga_model import FpgaModel, FrameBudget, Stream, frame_budget
 from host.status import Flags
 
 
@@ -240,7 +240,7 @@ class SoftCore:
             report.steps.append(Executed(instruction, flags, measured, fpga))
         return report
 
-    def budget(self, stream: Stream, program: Sequence[Instruction]):
+    def budget(self, stream: Stream, program: Sequence[Instruction]) -> FrameBudget:
         """The model's frame budget for ``program`` on ``stream`` (see :func:`frame_budget`)."""
         units = [OPCODES[i.opcode].unit for i in program]
         return frame_budget(self.model, stream, units.count("gray"), units.count("binary"))

@@ -30,6 +30,15 @@ FORBIDDEN = {
 }
 
 
+def clang(*args: str) -> subprocess.CompletedProcess:
+    """Run Debian's clang as an OpenCL C 1.2 front end on the kernel sources."""
+    return subprocess.run(
+        [require_tool("clang"), "-x", "cl", "-cl-std=CL1.2", f"-I{ROOT}", *args],
+        capture_output=True,
+        text=True,
+    )
+
+
 def test_every_unit_has_kernels():
     assert {k.split("/")[0] for k in KERNELS} >= {"gray", "binary"}
     assert (ROOT / "common" / "foveacl.h").is_file()
@@ -38,52 +47,22 @@ def test_every_unit_has_kernels():
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_kernel_compiles_under_profile(kernel, profile):
-    clang = require_tool("clang")
-    done = subprocess.run(
-        [
-            clang,
-            "-x",
-            "cl",
-            "-cl-std=CL1.2",
-            "-Xclang",
-            "-finclude-default-header",
-            "-fsyntax-only",
-            "-Werror",
-            "-Wno-unknown-attributes",
-            "-Wno-unknown-pragmas",
-            f"-I{ROOT}",
-            *PROFILES[profile],
-            str(ROOT / kernel),
-        ],
-        capture_output=True,
-        text=True,
-    )
+    done = clang(
+        "-Xclang", "-finclude-default-header", "-fsyntax-only", "-Werror",
+        "-Wno-unknown-attributes", "-Wno-unknown-pragmas", *PROFILES[profile], str(ROOT / kernel),
+    )  # fmt: skip
     assert done.returncode == 0, done.stderr
 
 
-def test_vitis_profile_expands_to_vitis_attributes():
-    clang = require_tool("clang")
-    done = subprocess.run(
-        [
-            clang,
-            "-x",
-            "cl",
-            "-cl-std=CL1.2",
-            "-E",
-            "-DFOVEACL_PROFILE_VITIS",
-            f"-I{ROOT}",
-            str(ROOT / "binary" / "erode.cl"),
-        ],
-        capture_output=True,
-        text=True,
-    )
-    assert "xcl_pipeline_loop" in done.stdout and "xcl_array_partition" not in done.stderr
-    plain = subprocess.run(
-        [clang, "-x", "cl", "-cl-std=CL1.2", "-E", f"-I{ROOT}", str(ROOT / "binary" / "erode.cl")],
-        capture_output=True,
-        text=True,
-    )
-    assert "xcl_" not in plain.stdout
+def test_hls_profiles_expand_to_their_vendor_attributes():
+    erode = str(ROOT / "binary" / "erode.cl")
+    vitis = clang("-E", "-DFOVEACL_PROFILE_VITIS", erode)
+    assert vitis.returncode == 0, vitis.stderr
+    assert "xcl_pipeline_loop" in vitis.stdout
+    intel = clang("-E", "-DFOVEACL_PROFILE_INTEL", erode)
+    assert intel.returncode == 0 and "#pragma ii 1" in intel.stdout
+    plain = clang("-E", erode)
+    assert plain.returncode == 0 and "xcl_" not in plain.stdout and "#pragma ii" not in plain.stdout
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
