@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from host.active import ActiveFoveas, fovea_list
 from host.batch import BinaryBatch
 from host.device import DeviceContext
 from host.launch import KernelName, launch
@@ -32,10 +33,12 @@ def _run(
     flags: bool,
     device: DeviceContext | None,
     out: BinaryBatch | None,
+    active: ActiveFoveas | None,
 ) -> BinaryResult:
     resolved = resolve(device, binary=operands)
     result = target(out, resolved, BinaryBatch)
-    status = StatusLines(resolved.device, resolved.count, flags)
+    foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
+    status = StatusLines(resolved.device, resolved.count, flags, partial=foveas is not None)
     sources = [batch.buffer for batch in resolved.batches.values()]
     launch(
         resolved.device,
@@ -45,6 +48,7 @@ def _run(
         result.buffer,
         status.buffer,
         defines=status.defines,
+        active=foveas,
     )
     binary = resolved.result(result)
     return (binary, resolved.per_fovea(status.read())) if flags else binary
@@ -57,6 +61,7 @@ def erode(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """Erosion by the 3x3 square (or, with ``cross``, the 4-connected cross).
 
@@ -75,13 +80,16 @@ def erode(
         Where to run numpy operands; default: :func:`host.default_device`.
     out : BinaryBatch, optional
         Target slot to write (and return); the change flag compares against its content.
+    active : bool mask or indices, optional
+        Work on these foveas only; needs ``out``, whose other foveas keep their content (and
+        report all-false flags).
 
     Returns
     -------
     numpy.ndarray of bool or BinaryBatch, and Flags when ``flags`` is set
     """
     name = "binary_erode_cross" if cross else "binary_erode"
-    return _run(("binary/erode.cl", name), {"x": x}, flags, device, out)
+    return _run(("binary/erode.cl", name), {"x": x}, flags, device, out, active)
 
 
 def dilate(
@@ -91,10 +99,11 @@ def dilate(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """Dilation by the 3x3 square (or the cross), as ``cv2.dilate``; arguments as ``erode``."""
     name = "binary_dilate_cross" if cross else "binary_dilate"
-    return _run(("binary/dilate.cl", name), {"x": x}, flags, device, out)
+    return _run(("binary/dilate.cl", name), {"x": x}, flags, device, out, active)
 
 
 def remove_single_pixels(
@@ -103,10 +112,11 @@ def remove_single_pixels(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """Clear every white pixel that has no white 8-neighbour. Arguments as :func:`erode`."""
     kernel = ("binary/remove_single_pixels.cl", "binary_remove_single_pixels")
-    return _run(kernel, {"x": x}, flags, device, out)
+    return _run(kernel, {"x": x}, flags, device, out, active)
 
 
 def reconstruct(
@@ -116,6 +126,7 @@ def reconstruct(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """Binary reconstruction by dilation, 8-connected: the parts of ``mask`` ``marker`` touches.
 
@@ -131,7 +142,7 @@ def reconstruct(
         As for :func:`erode`.
     """
     kernel = ("binary/reconstruct.cl", "binary_reconstruct")
-    return _run(kernel, {"marker": marker, "mask": mask}, flags, device, out)
+    return _run(kernel, {"marker": marker, "mask": mask}, flags, device, out, active)
 
 
 def logic_and(
@@ -141,9 +152,10 @@ def logic_and(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """``a & b``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_and"), {"a": a, "b": b}, flags, device, out)
+    return _run(("binary/logic.cl", "binary_and"), {"a": a, "b": b}, flags, device, out, active)
 
 
 def logic_or(
@@ -153,9 +165,10 @@ def logic_or(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """``a | b``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_or"), {"a": a, "b": b}, flags, device, out)
+    return _run(("binary/logic.cl", "binary_or"), {"a": a, "b": b}, flags, device, out, active)
 
 
 def logic_xor(
@@ -165,9 +178,10 @@ def logic_xor(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """``a ^ b``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_xor"), {"a": a, "b": b}, flags, device, out)
+    return _run(("binary/logic.cl", "binary_xor"), {"a": a, "b": b}, flags, device, out, active)
 
 
 def logic_not(
@@ -176,9 +190,10 @@ def logic_not(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """``~x``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_not"), {"x": x}, flags, device, out)
+    return _run(("binary/logic.cl", "binary_not"), {"x": x}, flags, device, out, active)
 
 
 def pack(x: np.ndarray, *, device: DeviceContext | None = None) -> BinaryBatch:

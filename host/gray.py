@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from host.active import ActiveFoveas, fovea_list
 from host.batch import BinaryBatch, GrayBatch
 from host.checks import finite_scalar
 from host.device import DeviceContext
@@ -46,15 +47,29 @@ def _window(
     imm: float,
     device: DeviceContext | None,
     out: GrayBatch | None,
+    active: ActiveFoveas | None,
 ) -> GrayResult:
     operands = resolve(device, gray={"x": x})
     result = target(out, operands, GrayBatch)
-    launch(operands.device, kernel, operands.count, operands["x"].buffer, result.buffer, imm)
+    foveas = fovea_list(active, operands.device, operands.count, out is not None)
+    launch(
+        operands.device,
+        kernel,
+        operands.count,
+        operands["x"].buffer,
+        result.buffer,
+        imm,
+        active=foveas,
+    )
     return operands.result(result)
 
 
 def local_average(
-    x: GrayOperand, *, device: DeviceContext | None = None, out: GrayBatch | None = None
+    x: GrayOperand,
+    *,
+    device: DeviceContext | None = None,
+    out: GrayBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> GrayResult:
     """3x3 mean, ``cv2.blur(x, (3, 3), borderType=cv2.BORDER_REPLICATE)``.
 
@@ -66,13 +81,15 @@ def local_average(
         Where to run numpy operands; default: :func:`host.default_device`.
     out : GrayBatch, optional
         Target batch to write (and return).
+    active : bool mask or indices, optional
+        Work on these foveas only; needs ``out``, whose other foveas keep their content.
 
     Returns
     -------
     numpy.ndarray or GrayBatch
         float32, shaped like ``x``.
     """
-    return _window(("gray/local_average.cl", "gray_local_average"), x, 0.0, device, out)
+    return _window(("gray/local_average.cl", "gray_local_average"), x, 0.0, device, out, active)
 
 
 def diffusion(
@@ -82,6 +99,7 @@ def diffusion(
     *,
     device: DeviceContext | None = None,
     out: GrayBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> GrayResult:
     """``steps`` explicit diffusion steps, each ``x + rate * L(x)``, L the 4-neighbour Laplacian.
 
@@ -92,7 +110,7 @@ def diffusion(
         Number of steps, at least 1 (one FPGA instruction each).
     rate : float
         Step size; the scheme is stable for ``0 <= rate <= 0.25``.
-    device, out
+    device, out, active
         As for :func:`local_average`.
 
     Returns
@@ -104,12 +122,21 @@ def diffusion(
     rate = finite_scalar("rate", rate)
     operands = resolve(device, gray={"x": x})
     result = target(out, operands, GrayBatch)
+    foveas = fovea_list(active, operands.device, operands.count, out is not None)
     scratch = GrayBatch.empty(operands.count, operands.device) if steps > 1 else None
     kernel = ("gray/diffusion.cl", "gray_diffusion")
     source = operands["x"]
     for step in range(int(steps)):  # ping-pong so that the last step lands in result
         step_target = result if (steps - 1 - step) % 2 == 0 else scratch
-        launch(operands.device, kernel, operands.count, source.buffer, step_target.buffer, rate)
+        launch(
+            operands.device,
+            kernel,
+            operands.count,
+            source.buffer,
+            step_target.buffer,
+            rate,
+            active=foveas,
+        )
         source = step_target
     return operands.result(result)
 
@@ -120,6 +147,7 @@ def edge(
     *,
     device: DeviceContext | None = None,
     out: GrayBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> GrayResult:
     """Orientation-selective edge response: ``cv2.filter2D(x, -1, EDGE_KERNELS[orientation])``.
 
@@ -128,13 +156,13 @@ def edge(
     x : numpy.ndarray or GrayBatch
     orientation : {0, 45, 90, 135}
         Gradient direction in degrees; see :data:`EDGE_KERNELS`.
-    device, out
+    device, out, active
         As for :func:`local_average`.
     """
     if orientation not in EDGE_ORIENTATIONS:
         raise ValueError(f"orientation: expected one of {EDGE_ORIENTATIONS}, got {orientation!r}")
     index = float(EDGE_ORIENTATIONS.index(orientation))
-    return _window(("gray/edge.cl", "gray_edge"), x, index, device, out)
+    return _window(("gray/edge.cl", "gray_edge"), x, index, device, out, active)
 
 
 def threshold(
@@ -144,6 +172,7 @@ def threshold(
     flags: bool = False,
     device: DeviceContext | None = None,
     out: BinaryBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> np.ndarray | BinaryBatch | tuple[np.ndarray | BinaryBatch, Flags]:
     """Binarise: ``x > level``, into a packed binary fovea.
 
@@ -157,6 +186,8 @@ def threshold(
     device : DeviceContext, optional
     out : BinaryBatch, optional
         Target slot; the change flag compares against its previous content.
+    active : bool mask or indices, optional
+        Work on these foveas only; needs ``out``.
 
     Returns
     -------
@@ -168,7 +199,8 @@ def threshold(
         level = finite_scalar("level", level)
         operands = resolve(device, gray={"x": x})
     result = target(out, operands, BinaryBatch)
-    status = StatusLines(operands.device, operands.count, flags)
+    foveas = fovea_list(active, operands.device, operands.count, out is not None)
+    status = StatusLines(operands.device, operands.count, flags, partial=foveas is not None)
     if isinstance(level, float):
         kernel, args = "gray_threshold", (result.buffer, status.buffer, level)
     else:
@@ -183,6 +215,7 @@ def threshold(
         operands["x"].buffer,
         *args,
         defines=status.defines,
+        active=foveas,
     )
     binary = operands.result(result)
     return (binary, operands.per_fovea(status.read())) if flags else binary
@@ -194,10 +227,12 @@ def _pointwise(
     scalar: float | None,
     device: DeviceContext | None,
     out: GrayBatch | None,
+    active: ActiveFoveas | None,
 ) -> GrayResult:
     """Run a pointwise PE over gray operands, with the scalar variant when ``scalar`` is given."""
     resolved = resolve(device, gray=operands)
     result = target(out, resolved, GrayBatch)
+    foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
     buffers = [batch.buffer for batch in resolved.batches.values()]
     kernel, extra = (name, ()) if scalar is None else (f"{name}_scalar", (scalar,))
     launch(
@@ -207,6 +242,7 @@ def _pointwise(
         *buffers,
         *extra,
         result.buffer,
+        active=foveas,
     )
     return resolved.result(result)
 
@@ -217,10 +253,11 @@ def _two_operands(
     b: float | GrayOperand,
     device: DeviceContext | None,
     out: GrayBatch | None,
+    active: ActiveFoveas | None,
 ) -> GrayResult:
     if isinstance(b, (np.ndarray, GrayBatch)):
-        return _pointwise(name, {"a": a, "b": b}, None, device, out)
-    return _pointwise(name, {"a": a}, finite_scalar("b", b), device, out)
+        return _pointwise(name, {"a": a, "b": b}, None, device, out, active)
+    return _pointwise(name, {"a": a}, finite_scalar("b", b), device, out, active)
 
 
 def add(
@@ -229,9 +266,10 @@ def add(
     *,
     device: DeviceContext | None = None,
     out: GrayBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> GrayResult:
     """``a + b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _two_operands("gray_add", a, b, device, out)
+    return _two_operands("gray_add", a, b, device, out, active)
 
 
 def sub(
@@ -240,9 +278,10 @@ def sub(
     *,
     device: DeviceContext | None = None,
     out: GrayBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> GrayResult:
     """``a - b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _two_operands("gray_sub", a, b, device, out)
+    return _two_operands("gray_sub", a, b, device, out, active)
 
 
 def mul(
@@ -251,13 +290,18 @@ def mul(
     *,
     device: DeviceContext | None = None,
     out: GrayBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> GrayResult:
     """``a * b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _two_operands("gray_mul", a, b, device, out)
+    return _two_operands("gray_mul", a, b, device, out, active)
 
 
 def abs(  # noqa: A001 - the PE is called abs
-    x: GrayOperand, *, device: DeviceContext | None = None, out: GrayBatch | None = None
+    x: GrayOperand,
+    *,
+    device: DeviceContext | None = None,
+    out: GrayBatch | None = None,
+    active: ActiveFoveas | None = None,
 ) -> GrayResult:
     """``|x|``."""
-    return _pointwise("gray_abs", {"x": x}, None, device, out)
+    return _pointwise("gray_abs", {"x": x}, None, device, out, active)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
+from host.active import FOVEA_LIST_DEFINE, FoveaList
 from host.device import DeviceContext
 
 KernelName = tuple[str, str]
@@ -20,7 +21,8 @@ def launch(
     count: int,
     *args: cl.Buffer | float | int,
     defines: tuple[str, ...] = (),
-) -> cl.Event:
+    active: FoveaList | None = None,
+) -> cl.Event | None:
     """Enqueue ``kernel`` over ``count`` foveas: global size (count,), local size (1,).
 
     Parameters
@@ -34,12 +36,20 @@ def launch(
         Buffers, and Python floats (passed as float32) or ints (as int32).
     defines : tuple of str
         Build options selecting a variant, e.g. :data:`FLAGS_DEFINE`.
+    active : FoveaList, optional
+        Run only these foveas (one work-group each); the kernel variant built with the fovea list
+        is used.
 
     Returns
     -------
-    pyopencl.Event
-        Completion of the launch: the "operation done" interrupt of the hardware.
+    pyopencl.Event or None
+        Completion of the launch: the "operation done" interrupt of the hardware; None when
+        ``active`` is empty and nothing was launched.
     """
+    if active is not None:
+        if not len(active):
+            return None
+        defines, args, count = (*defines, FOVEA_LIST_DEFINE), (*args, active.buffer), len(active)
     knl = device.kernels.kernel(kernel[0], kernel[1], defines)
     knl.set_args(*[_kernel_arg(a) for a in args])
     event = cl.enqueue_nd_range_kernel(device.queue, knl, (count,), (1,))

@@ -57,17 +57,26 @@ class StatusLines:
     enabled : bool
         Build the kernel with the status lines; otherwise the kernel variant without them is used
         and gets the device's small placeholder buffer, which it never touches.
+    partial : bool
+        The launch covers only some foveas (``active=``); the others report all-false flags.
     """
 
-    def __init__(self, device: DeviceContext, count: int, enabled: bool) -> None:
+    def __init__(
+        self, device: DeviceContext, count: int, enabled: bool, partial: bool = False
+    ) -> None:
         self.device = device
         self.enabled = enabled
         self.count = count
-        self.buffer = (
-            cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 4 * count)
-            if enabled
-            else device.unused_flags_buffer
-        )
+        if not enabled:
+            self.buffer = device.unused_flags_buffer
+        elif partial:  # foveas left out of the launch read as all-false
+            self.buffer = cl.Buffer(
+                device.context,
+                cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
+                hostbuf=np.zeros(count, np.uint32),
+            )
+        else:
+            self.buffer = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 4 * count)
 
     @property
     def defines(self) -> tuple[str, ...]:

@@ -58,6 +58,10 @@ def main() -> int:
         "xor": (lambda: binary.logic_xor(p, q), lambda: a ^ b),
         "not": (lambda: binary.logic_not(p), lambda: ~a),
         "pack/unpack": (lambda: binary.pack(a), lambda: a),
+        "active foveas": (
+            lambda: binary.erode(p, out=BinaryBatch.from_numpy(b), active=[1], flags=True)[0],
+            lambda: np.stack([b[0], reference.erode(a)[1]]),
+        ),
     }
     only = sys.argv[1:] or list(checks)
     wrong = []

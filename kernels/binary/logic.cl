@@ -8,8 +8,8 @@
 #define BIN_POINTWISE_KERNEL(NAME, PARAMS, EXPR)                                                    \
     FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict a PARAMS,                  \
                                __global bin_beat_t *restrict dst,                               \
-                               __global uint *restrict flags) {                                 \
-        const size_t fovea = get_group_id(0);                                                       \
+                               __global uint *restrict flags FCL_FOVEA_LIST_ARG) {              \
+        const size_t fovea = FCL_FOVEA();                                                           \
         const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
         fcl_status_t status;                                                                        \
         fcl_status_init(&status);                                                    \

@@ -47,10 +47,10 @@ inline int recon_row(__local bin_row_t *marker, __local const bin_row_t *mask, c
 
 FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *marker,
                                          __global const bin_row_t *mask, __global bin_row_t *dst,
-                                         __global uint *flags) {
+                                         __global uint *flags FCL_FOVEA_LIST_ARG) {
     __local bin_row_t grown[FOVEA_SIZE];
     __local bin_row_t limit[FOVEA_SIZE];
-    const size_t fovea = get_group_id(0);
+    const size_t fovea = FCL_FOVEA();
     const size_t base = fovea * FOVEA_SIZE;
 
     FCL_PIPELINE

@@ -55,8 +55,9 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
  */
 #define BIN_WINDOW_KERNEL(NAME, FILL, ROW_PE, OUT_PE)                                               \
     FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict src,                        \
-                               __global bin_beat_t *restrict dst, __global uint *restrict flags) {   \
-        const size_t fovea = get_group_id(0);                                                       \
+                               __global bin_beat_t *restrict dst,                               \
+                               __global uint *restrict flags FCL_FOVEA_LIST_ARG) {              \
+        const size_t fovea = FCL_FOVEA();                                                           \
         const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
         const bin_beat_t outside = (bin_beat_t)(FILL);                                              \
         fcl_status_t status;                                                                        \

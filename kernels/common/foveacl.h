@@ -63,6 +63,23 @@
 #define FCL_FOVEA_KERNEL __kernel __attribute__((reqd_work_group_size(1, 1, 1)))
 
 /*
+ * Active foveas.  Built with -DFOVEACL_FOVEA_LIST=1, a processor kernel takes one more argument, the
+ * list of foveas to process, and work-group g works on fovea fcl_fovea_list[g]; the other foveas of
+ * the batch are left as they are.  That is how the soft core skips foveas that are done (a loop
+ * whose change flag cleared, a candidate mask that is black).  Without it, work-group g is fovea g.
+ */
+#ifndef FOVEACL_FOVEA_LIST
+#define FOVEACL_FOVEA_LIST 0
+#endif
+#if FOVEACL_FOVEA_LIST
+#define FCL_FOVEA_LIST_ARG , __global const uint *restrict fcl_fovea_list
+#define FCL_FOVEA() ((size_t)fcl_fovea_list[get_group_id(0)])
+#else
+#define FCL_FOVEA_LIST_ARG
+#define FCL_FOVEA() ((size_t)get_group_id(0))
+#endif
+
+/*
  * Lane moves.  FCL_SHUFFLE2(MASK_TYPE, a, b, i0, i1, ...) picks lanes of the concatenation a:b, like
  * OpenCL's shuffle2(a, b, (MASK_TYPE)(i0, i1, ...)).  Under clang-based compilers (PoCL, Vitis,
  * Intel FPGA SDK) it is __builtin_shufflevector, one IR instruction, because PoCL 3 calls its

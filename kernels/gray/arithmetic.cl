@@ -10,8 +10,8 @@
 
 #define GRAY_POINTWISE_KERNEL(NAME, PARAMS, EXPR)                                                   \
     FCL_FOVEA_KERNEL void NAME(__global const gray_vec_t *restrict a PARAMS,                  \
-                               __global gray_vec_t *restrict dst) {                             \
-        const size_t base = get_group_id(0) * GRAY_VECS_PER_FOVEA;                                  \
+                               __global gray_vec_t *restrict dst FCL_FOVEA_LIST_ARG) {                           \
+        const size_t base = FCL_FOVEA() * GRAY_VECS_PER_FOVEA;                                      \
         FCL_PIPELINE                                                                                \
         for (int i = 0; i < GRAY_VECS_PER_FOVEA; ++i) {                                             \
             const gray_vec_t x = a[base + i];                                                       \

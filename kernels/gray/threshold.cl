@@ -9,7 +9,7 @@
 #include "common/foveacl.h"
 
 #define GRAY_THRESHOLD_BODY(LEVEL)                                                                  \
-    const size_t fovea = get_group_id(0);                                                           \
+    const size_t fovea = FCL_FOVEA();                                                               \
     const size_t base = fovea * GRAY_VECS_PER_FOVEA;                                                \
     fcl_row_status_t status;                                                                    \
     fcl_row_status_init(&status);                                                        \
@@ -34,12 +34,13 @@
     if (FOVEACL_FLAGS) flags[fovea] = fcl_row_status_word(&status);
 
 FCL_FOVEA_KERNEL void gray_threshold(__global const gray_vec_t *src, __global bin_row_t *dst,
-                                     __global uint *flags, const float level) {
+                                     __global uint *flags,
+                                     const float level FCL_FOVEA_LIST_ARG) {
     GRAY_THRESHOLD_BODY((gray_vec_t)(level))
 }
 
 FCL_FOVEA_KERNEL void gray_threshold_map(__global const gray_vec_t *src,
                                          __global const gray_vec_t *level, __global bin_row_t *dst,
-                                         __global uint *flags) {
+                                         __global uint *flags FCL_FOVEA_LIST_ARG) {
     GRAY_THRESHOLD_BODY(level[i])
 }

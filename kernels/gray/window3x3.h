@@ -47,8 +47,8 @@ inline gray_taps_t gray_taps(__global const gray_vec_t *row, const int strip) {
 #define GRAY_WINDOW_KERNEL(NAME, PE)                                                                \
     FCL_FOVEA_KERNEL void NAME(__global const gray_vec_t *restrict src,                       \
                                __global gray_vec_t *restrict dst,                             \
-                               const float imm) {                                                   \
-        const size_t base = get_group_id(0) * GRAY_VECS_PER_FOVEA;                                  \
+                               const float imm FCL_FOVEA_LIST_ARG) {                                                   \
+        const size_t base = FCL_FOVEA() * GRAY_VECS_PER_FOVEA;                                      \
         FCL_PIPELINE                                                                                \
         for (int strip = 0; strip < GRAY_VECS_PER_ROW; ++strip) {                                   \
             gray_taps_t up = gray_taps(src + base, strip);                                          \
