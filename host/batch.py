@@ -44,6 +44,17 @@ class _Batch:
         return f"{type(self).__name__}(count={self.count}, device={self.device.name!r})"
 
     @classmethod
+    def zeros(cls, count: int, device: DeviceContext | None = None) -> _Batch:
+        """A cleared batch (all zero: black binary foveas, zero gray pixels), as a fresh slot."""
+        batch = cls._allocate(count, device)
+        # a copy rather than clEnqueueFillBuffer: Oclgrind 21.10's uninitialised-value checker does
+        # not see fills, and would report every later read of the slot
+        zeros = np.zeros(count * cls.fovea_bytes, np.uint8)
+        cl.enqueue_copy(batch.device.queue, batch.buffer, zeros, is_blocking=False)
+        batch.device.hold(zeros)
+        return batch
+
+    @classmethod
     def _allocate(cls, count: int, device: DeviceContext | None):
         device = device or default_device()
         if count < 1:
@@ -92,17 +103,6 @@ class BinaryBatch(_Batch):
     """N packed binary foveas of 128x128 bits on one device."""
 
     fovea_bytes = BINARY_FOVEA_BYTES
-
-    @classmethod
-    def zeros(cls, count: int, device: DeviceContext | None = None) -> BinaryBatch:
-        """A cleared (all black) batch: the state of a fresh target slot."""
-        batch = cls._allocate(count, device)
-        # a copy rather than clEnqueueFillBuffer: Oclgrind 21.10's uninitialised-value checker does
-        # not see fills, and would report every later read of the slot
-        zeros = np.zeros(count * cls.fovea_bytes, np.uint8)
-        cl.enqueue_copy(batch.device.queue, batch.buffer, zeros, is_blocking=False)
-        batch.device.hold(zeros)
-        return batch
 
     @classmethod
     def from_numpy(cls, x: np.ndarray, device: DeviceContext | None = None) -> BinaryBatch:

@@ -1,16 +1,30 @@
 """The soft core: the paper's MicroBlaze issuing instruction words to the fovea processors.
 
-First version (step mode).  Fovea memory is a fixed set of slots per fovea context, like BRAM:
-``g0``..``g3`` gray and ``b0``..``b15`` binary by default (the paper's configuration, taken from
-:class:`~host.fpga_model.FpgaModel`).  An :class:`Instruction` names a unit, an opcode (one
-processing element), up to two source slots, one target slot and an immediate.
-:meth:`SoftCore.run` checks a whole program before it starts, then issues one launch per
-instruction and waits for it (the completion interrupt), reads the global white / black / change
-flags of every binary result, and accounts each instruction's modelled FPGA time beside its
-measured time.
+Fovea memory is a fixed set of slots per fovea context, like BRAM: ``g0``..``g3`` gray and
+``b0``..``b15`` binary by default (the paper's configuration, from
+:class:`~host.fpga_model.FpgaModel`).  ``g0`` holds the foveas; every other slot starts zero.
+:meth:`SoftCore.run` checks a whole program (see :mod:`host.isa`) before it starts, then issues it
+over every fovea of the batch.
 
-The next step (issue 3) adds the binary instruction encoding, the text assembler, per-unit queues
-with event callbacks, the batched and fused execution modes and the frame-budget report.
+Control flow is per fovea, as on the FPGA where the soft core decides for each fovea: a loop
+(``repeat`` ... ``until !change``) runs again only for the foveas whose closing instruction changed
+its target, and ``control.skip_black bN`` drops the foveas whose slot bN is black.  A launch only
+covers the foveas still running (kernels built with an active fovea list), so the other foveas'
+slots are never touched and every mode gives the same bits.
+
+Modes:
+
+``step``
+    one launch per instruction, then wait for it (the completion interrupt) and read its global
+    flags: the faithful, traceable mimic, with a measured time per instruction;
+``batched``
+    the same launches queued back to back; the host waits only where control flow needs a flag
+    (a loop's ``until``, a ``skip_black``) and at the end.
+
+Every binary result's white / black / change flags are computed on the device; the report holds,
+per binary slot and fovea, the flags of the last instruction that wrote it.  The modelled FPGA
+time of each executed instruction is its unit's op time times the foveas it ran on, plus the
+soft core's issue time.
 """
 
 from __future__ import annotations
@@ -23,128 +37,109 @@ import numpy as np
 
 from host import binary, gray
 from host.batch import BinaryBatch, GrayBatch
-from host.device import DeviceContext
-from host.fpga_model import FpgaModel, FrameBudget, Stream, frame_budget
+from host.device import DeviceContext, device_seconds
+from host.fpga_model import FpgaModel
+from host.isa import MAX_LOOP_ITERATIONS, OPCODES, Instruction, loops
 from host.status import Flags
 
+MODES = ("step", "batched")
+"""Execution modes; ``fused`` (one device-side interpreter launch per batch) is not built yet."""
 
-@dataclass(frozen=True)
-class Opcode:
-    """One processing element: which unit runs it, what it reads and writes, how to launch it."""
-
-    unit: str
-    sources: str  # the kinds of the source slots, "g" or "b" each, e.g. "gg"
-    target: str  # "g" or "b"
-    launch: Callable[..., object]
+Launcher = Callable[[list, object, float, np.ndarray], object]
 
 
-def _gray1(op: Callable[..., object]) -> Callable[..., object]:
-    return lambda sources, target, imm: op(sources[0], out=target)
+def _gray(op: Callable[..., object]) -> Launcher:
+    return lambda s, t, imm, active: op(*s, out=t, active=active)
 
 
-OPCODES: dict[str, Opcode] = {
-    "gray.local_average": Opcode("gray", "g", "g", _gray1(gray.local_average)),
-    "gray.diffusion": Opcode(
-        "gray", "g", "g", lambda s, t, imm: gray.diffusion(s[0], rate=imm, out=t)
+def _binary(op: Callable[..., object], **options: object) -> Launcher:
+    return lambda s, t, imm, active: op(*s, out=t, active=active, flags=True, **options)
+
+
+LAUNCHERS: dict[str, Launcher] = {
+    "gray.local_average": _gray(gray.local_average),
+    "gray.diffusion": lambda s, t, imm, a: gray.diffusion(s[0], rate=imm, out=t, active=a),
+    "gray.edge": lambda s, t, imm, a: gray.edge(s[0], int(imm), out=t, active=a),
+    "gray.threshold": lambda s, t, imm, a: gray.threshold(s[0], imm, out=t, active=a, flags=True),
+    "gray.threshold_map": lambda s, t, imm, a: gray.threshold(
+        s[0], s[1], out=t, active=a, flags=True
     ),
-    "gray.edge": Opcode("gray", "g", "g", lambda s, t, imm: gray.edge(s[0], int(imm), out=t)),
-    "gray.threshold": Opcode(
-        "gray", "g", "b", lambda s, t, imm: gray.threshold(s[0], imm, out=t, flags=True)
-    ),
-    "gray.threshold_map": Opcode(
-        "gray", "gg", "b", lambda s, t, imm: gray.threshold(s[0], s[1], out=t, flags=True)
-    ),
-    "gray.add": Opcode("gray", "gg", "g", lambda s, t, imm: gray.add(s[0], s[1], out=t)),
-    "gray.sub": Opcode("gray", "gg", "g", lambda s, t, imm: gray.sub(s[0], s[1], out=t)),
-    "gray.mul": Opcode("gray", "gg", "g", lambda s, t, imm: gray.mul(s[0], s[1], out=t)),
-    "gray.abs": Opcode("gray", "g", "g", _gray1(gray.abs)),
-    "binary.erode": Opcode(
-        "binary", "b", "b", lambda s, t, imm: binary.erode(s[0], out=t, flags=True)
-    ),
-    "binary.erode_cross": Opcode(
-        "binary", "b", "b", lambda s, t, imm: binary.erode(s[0], cross=True, out=t, flags=True)
-    ),
-    "binary.dilate": Opcode(
-        "binary", "b", "b", lambda s, t, imm: binary.dilate(s[0], out=t, flags=True)
-    ),
-    "binary.dilate_cross": Opcode(
-        "binary", "b", "b", lambda s, t, imm: binary.dilate(s[0], cross=True, out=t, flags=True)
-    ),
-    "binary.remove_single_pixels": Opcode(
-        "binary", "b", "b", lambda s, t, imm: binary.remove_single_pixels(s[0], out=t, flags=True)
-    ),
-    "binary.reconstruct": Opcode(
-        "binary", "bb", "b", lambda s, t, imm: binary.reconstruct(s[0], s[1], out=t, flags=True)
-    ),
-    "binary.and": Opcode(
-        "binary", "bb", "b", lambda s, t, imm: binary.logic_and(s[0], s[1], out=t, flags=True)
-    ),
-    "binary.or": Opcode(
-        "binary", "bb", "b", lambda s, t, imm: binary.logic_or(s[0], s[1], out=t, flags=True)
-    ),
-    "binary.xor": Opcode(
-        "binary", "bb", "b", lambda s, t, imm: binary.logic_xor(s[0], s[1], out=t, flags=True)
-    ),
-    "binary.not": Opcode(
-        "binary", "b", "b", lambda s, t, imm: binary.logic_not(s[0], out=t, flags=True)
-    ),
+    "gray.add": _gray(gray.add),
+    "gray.sub": _gray(gray.sub),
+    "gray.mul": _gray(gray.mul),
+    "gray.abs": _gray(gray.abs),
+    "gray.add_imm": lambda s, t, imm, a: gray.add(s[0], imm, out=t, active=a),
+    "gray.mul_imm": lambda s, t, imm, a: gray.mul(s[0], imm, out=t, active=a),
+    "binary.erode": _binary(binary.erode),
+    "binary.erode_cross": _binary(binary.erode, cross=True),
+    "binary.dilate": _binary(binary.dilate),
+    "binary.dilate_cross": _binary(binary.dilate, cross=True),
+    "binary.remove_single_pixels": _binary(binary.remove_single_pixels),
+    "binary.reconstruct": _binary(binary.reconstruct),
+    "binary.and": _binary(binary.logic_and),
+    "binary.or": _binary(binary.logic_or),
+    "binary.xor": _binary(binary.logic_xor),
+    "binary.not": _binary(binary.logic_not),
 }
-"""Every opcode the soft core can issue, by ``unit.name``."""
+"""How each processing-element opcode is launched over the active foveas."""
 
 
-@dataclass(frozen=True)
-class Instruction:
-    """One instruction word: ``opcode sources -> target`` with an immediate.
-
-    Attributes
-    ----------
-    opcode : str
-        A key of :data:`OPCODES`, e.g. ``"binary.erode"``.
-    sources : tuple of str
-        Source slot names, e.g. ``("b2", "b3")``.
-    target : str
-        Target slot name; never one of the sources (the FPGA reads and writes distinct memories).
-    immediate : float
-        Threshold level, diffusion rate or edge orientation in degrees; 0 when unused.
-    """
-
-    opcode: str
-    sources: tuple[str, ...]
-    target: str
-    immediate: float = 0.0
-
-    def __str__(self) -> str:
-        text = f"{self.opcode} {', '.join(self.sources)} -> {self.target}"
-        return f"{text} #{self.immediate:g}" if self.immediate else text
+class NonTerminatingProgramError(RuntimeError):
+    """A loop still changed its target after MAX_LOOP_ITERATIONS passes for some foveas."""
 
 
 @dataclass
 class Executed:
-    """What one instruction did: its flags (binary targets) and its times in nanoseconds."""
+    """One issued instruction: on how many foveas, its modelled and (step mode) measured time."""
 
+    index: int
     instruction: Instruction
-    flags: Flags | None
-    measured_ns: float
+    foveas: int
     fpga_ns: float
+    measured_ns: float | None = None
+    flags: Flags | None = None
 
 
 @dataclass
 class RunReport:
-    """The trace of one program run over a batch of foveas."""
+    """What a program run did.
 
+    Attributes
+    ----------
+    mode : str
+    steps : list of Executed
+        Every issued instruction, loops unrolled, in issue order.
+    flags : dict of str to Flags
+        Per binary slot that the program wrote, the flags of the last write, per fovea.
+    skipped : numpy.ndarray of bool
+        Foveas dropped by ``control.skip_black``.
+    wall_seconds : float
+        Host time of the whole run.
+    kernel_seconds : dict of str to float
+        Device (kernel) time per unit, from profiling events.
+    """
+
+    mode: str
     steps: list[Executed] = field(default_factory=list)
+    flags: dict[str, Flags] = field(default_factory=dict)
+    skipped: np.ndarray | None = None
+    wall_seconds: float = 0.0
+    kernel_seconds: dict[str, float] = field(default_factory=dict)
 
-    @property
-    def measured_ns(self) -> float:
-        return sum(step.measured_ns for step in self.steps)
+    def fpga_seconds(self, unit: str | None = None) -> float:
+        """Modelled FPGA time of the run, of one unit or of all."""
+        return (
+            sum(s.fpga_ns for s in self.steps if unit is None or s.instruction.op.unit == unit)
+            * 1e-9
+        )
 
-    @property
-    def fpga_ns(self) -> float:
-        return sum(step.fpga_ns for step in self.steps)
+    def ops(self, unit: str) -> int:
+        """Fovea-ops the run issued on ``unit``."""
+        return sum(s.foveas for s in self.steps if s.instruction.op.unit == unit)
 
 
 class SoftCore:
-    """Fovea slots and an in-order, one-instruction-at-a-time issue loop.
+    """Fovea slots and the issue loop of the soft core.
 
     Parameters
     ----------
@@ -154,6 +149,16 @@ class SoftCore:
         Slot counts and costs; default: the paper's FPGA.
     device : DeviceContext, optional
         Where numpy foveas are uploaded; default: :func:`host.default_device`.
+    max_foveas : int, optional
+        Fovea contexts the memory holds at once; default: as many as fit in a quarter of the
+        device's global memory.
+    max_loop_iterations : int
+        Passes a loop may make for a fovea before the program is reported as not terminating.
+
+    Raises
+    ------
+    ValueError
+        An empty batch, or more foveas than ``max_foveas``.
     """
 
     def __init__(
@@ -162,13 +167,26 @@ class SoftCore:
         *,
         model: FpgaModel | None = None,
         device: DeviceContext | None = None,
+        max_foveas: int | None = None,
+        max_loop_iterations: int = MAX_LOOP_ITERATIONS,
     ) -> None:
         self.model = model or FpgaModel()
+        self.max_loop_iterations = max_loop_iterations
         first = foveas if isinstance(foveas, GrayBatch) else GrayBatch.from_numpy(foveas, device)
         self.device = first.device
         self.count = first.count
+        context_bytes = (
+            self.model.gray_slots * GrayBatch.fovea_bytes
+            + self.model.binary_slots * BinaryBatch.fovea_bytes
+        )
+        limit = max_foveas or self.device.device.global_mem_size // 4 // context_bytes
+        if self.count > limit:
+            raise ValueError(
+                f"foveas: {self.count} fovea contexts of {context_bytes // 1024} KiB do not fit "
+                f"the fovea memory, which holds {limit}; run the batch in parts"
+            )
         self.gray_slots = [first] + [
-            GrayBatch.empty(self.count, self.device) for _ in range(self.model.gray_slots - 1)
+            GrayBatch.zeros(self.count, self.device) for _ in range(self.model.gray_slots - 1)
         ]
         self.binary_slots = [
             BinaryBatch.zeros(self.count, self.device) for _ in range(self.model.binary_slots)
@@ -185,17 +203,19 @@ class SoftCore:
             )
         return slots[int(index)]
 
-    def check(self, program: Sequence[Instruction]) -> None:
-        """Reject a program that cannot run, naming the instruction and what is wrong.
+    def check(self, program: Sequence[Instruction]) -> dict[int, int]:
+        """Reject a program that cannot run, naming the instruction; return its loops.
 
         Raises
         ------
         ValueError
-            Unknown opcode, wrong number or kind of slots, a slot that does not exist, or a target
-            that is also a source.
+            Unknown opcode, wrong number or kind of slots, a slot that does not exist, a target
+            that is also a source, or unbalanced loops.
         """
-        for line, instruction in enumerate(program, start=1):
-            where = f"instruction {line} ({instruction})"
+        if not program:
+            raise ValueError("program: no instructions")
+        for instruction in program:
+            where = instruction.where()
             opcode = OPCODES.get(instruction.opcode)
             if opcode is None:
                 raise ValueError(f"{where}: unknown opcode; known: {', '.join(OPCODES)}")
@@ -204,43 +224,126 @@ class SoftCore:
                     f"{where}: takes {len(opcode.sources)} source slot(s), "
                     f"got {len(instruction.sources)}"
                 )
-            for name, kind in zip(
-                (*instruction.sources, instruction.target),
-                (*opcode.sources, opcode.target),
-                strict=True,
-            ):
-                if name[:1] != kind:
-                    raise ValueError(f"{where}: slot {name!r} must be a {kind}-slot")
+            names = instruction.source_slots() + [n for n in [instruction.target_slot()] if n]
+            for name in names:
                 try:
                     self.slot(name)
                 except ValueError as error:
                     raise ValueError(f"{where}: {error}") from None
-            if instruction.target in instruction.sources:
+            if instruction.target_slot() in instruction.source_slots():
                 raise ValueError(f"{where}: the target slot must differ from the sources")
+        return loops(list(program))
 
-    def run(self, program: Sequence[Instruction]) -> RunReport:
-        """Check ``program``, then execute it instruction by instruction over every fovea."""
-        self.check(program)
-        report = RunReport()
-        for instruction in program:
-            opcode = OPCODES[instruction.opcode]
-            sources = [self.slot(name) for name in instruction.sources]
-            target = self.slot(instruction.target)
-            start = time.perf_counter()
-            result = opcode.launch(sources, target, instruction.immediate)
-            self.device.finish()  # the completion interrupt
-            measured = (time.perf_counter() - start) * 1e9
-            flags = result[1] if isinstance(result, tuple) else None
-            unit_ns = (
-                self.model.gray_op_seconds
-                if opcode.unit == "gray"
-                else self.model.binary_op_seconds
-            ) * 1e9
-            fpga = self.count * (unit_ns + self.model.issue_seconds * 1e9)
-            report.steps.append(Executed(instruction, flags, measured, fpga))
+    def run(self, program: Sequence[Instruction], mode: str = "step") -> RunReport:
+        """Check ``program``, then execute it over every fovea.
+
+        Raises
+        ------
+        ValueError
+            The program is malformed (see :meth:`check`) or ``mode`` is unknown.
+        NonTerminatingProgramError
+            A loop did not settle within ``max_loop_iterations`` passes.
+        """
+        if mode not in MODES:
+            raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
+        program = list(program)
+        loop_starts = self.check(program)
+        report = RunReport(mode)
+        running = np.ones(self.count, bool)
+        skipped = np.zeros(self.count, bool)
+        loop_stack: list[tuple[int, np.ndarray]] = []
+        iterations: dict[int, int] = {}
+        pending: list[tuple[Executed, object, np.ndarray]] = []  # flags not read yet
+        start = time.perf_counter()
+        with self.device.record_launches() as launches:
+            index = 0
+            while index < len(program):
+                instruction = program[index]
+                if instruction.repeat and (not loop_stack or loop_stack[-1][0] != index):
+                    loop_stack.append((index, running.copy()))
+                    iterations[index] = 0
+                if instruction.opcode == "control.skip_black":
+                    self._read_pending(pending, report)
+                    (slot,) = instruction.source_slots()
+                    black = self._black(report, slot)
+                    skipped |= running & black
+                    running &= ~black
+                    index += 1
+                    continue
+                executed, result = self._issue(index, instruction, running, mode, report)
+                if instruction.target_slot().startswith("b"):
+                    pending.append((executed, result, running.copy()))
+                if instruction.until_no_change:
+                    self._read_pending(pending, report)
+                    loop_start = loop_starts[index]
+                    changed = running & report.flags[instruction.target_slot()].change
+                    iterations[loop_start] += 1
+                    if changed.any() and iterations[loop_start] < self.max_loop_iterations:
+                        running = changed
+                        index = loop_start
+                        continue
+                    if changed.any():
+                        raise NonTerminatingProgramError(
+                            f"{instruction.where()}: foveas {np.flatnonzero(changed).tolist()} "
+                            f"still change after {self.max_loop_iterations} passes"
+                        )
+                    _start, entered = loop_stack.pop()
+                    running = entered & ~skipped
+                if mode == "step":
+                    self._read_pending(pending, report)
+                index += 1
+            self._read_pending(pending, report)
+            self.device.finish()
+        report.wall_seconds = time.perf_counter() - start
+        report.skipped = skipped
+        for unit in ("gray", "binary"):
+            report.kernel_seconds[unit] = device_seconds(
+                [(name, event) for name, event in launches if name.startswith(unit)]
+            )
         return report
 
-    def budget(self, stream: Stream, program: Sequence[Instruction]) -> FrameBudget:
-        """The model's frame budget for ``program`` on ``stream`` (see :func:`frame_budget`)."""
-        units = [OPCODES[i.opcode].unit for i in program]
-        return frame_budget(self.model, stream, units.count("gray"), units.count("binary"))
+    def _issue(
+        self,
+        index: int,
+        instruction: Instruction,
+        running: np.ndarray,
+        mode: str,
+        report: RunReport,
+    ) -> tuple[Executed, object]:
+        """Launch one instruction over the running foveas and account its modelled time."""
+        model = self.model
+        unit_seconds = {"gray": model.gray_op_seconds, "binary": model.binary_op_seconds}
+        foveas = int(running.sum())
+        fpga_ns = (foveas * unit_seconds[instruction.op.unit] + model.issue_seconds) * 1e9
+        executed = Executed(index, instruction, foveas, fpga_ns)
+        report.steps.append(executed)
+        sources = [self.slot(name) for name in instruction.source_slots()]
+        target = self.slot(instruction.target_slot())
+        began = time.perf_counter()
+        result = LAUNCHERS[instruction.opcode](sources, target, instruction.immediate, running)
+        if mode == "step":
+            self.device.finish()  # the completion interrupt
+            executed.measured_ns = (time.perf_counter() - began) * 1e9
+        return executed, result
+
+    def _read_pending(self, pending: list, report: RunReport) -> None:
+        """Read the flags of issued binary results and merge them, in issue order, into the
+        per-slot flags (only the foveas each instruction ran on)."""
+        for executed, result, active in pending:
+            new = executed.flags = result[1]
+            slot = executed.instruction.target_slot()
+            old = report.flags.get(slot) or self._initial_flags()
+            report.flags[slot] = Flags(
+                white=np.where(active, new.white, old.white),
+                black=np.where(active, new.black, old.black),
+                change=np.where(active, new.change, old.change),
+            )
+        pending.clear()
+
+    def _initial_flags(self) -> Flags:
+        none = np.zeros(self.count, bool)
+        return Flags(white=none, black=np.ones(self.count, bool), change=none)
+
+    def _black(self, report: RunReport, slot: str) -> np.ndarray:
+        flags = report.flags.get(slot) or self._initial_flags()
+        return flags.black

@@ -1,64 +1,138 @@
-"""The first soft core: programs over fovea slots give the same results as direct op calls."""
+"""The soft core: programs over fovea slots, per-fovea control flow, identical modes."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from host import gray, reference
-from host.fpga_model import FpgaModel, Stream
+from host import reference
+from host.fpga_model import FpgaModel, Stream, frame_budget
+from host.isa import Instruction, assemble, load_program
 from host.samples import sample_foveas
-from host.scheduler import Instruction, SoftCore
+from host.scheduler import MODES, NonTerminatingProgramError, SoftCore
 
-PROGRAM = [
-    Instruction("gray.local_average", ("g0",), "g1"),
-    Instruction("gray.sub", ("g1", "g0"), "g2"),
-    Instruction("gray.threshold", ("g2",), "b0", 6.0),
-    Instruction("binary.remove_single_pixels", ("b0",), "b1"),
-    Instruction("binary.dilate", ("b1",), "b2"),
-    Instruction("binary.reconstruct", ("b1", "b2"), "b3"),
-    Instruction("binary.and", ("b3", "b0"), "b4"),
-]
+DETECT = assemble("""
+gray.local_average g0 -> g1
+gray.sub g1, g0 -> g2
+gray.threshold g2 -> b0 = 6
+binary.remove_single_pixels b0 -> b1
+binary.dilate b1 -> b2
+binary.reconstruct b1, b2 -> b3
+binary.and b3, b0 -> b4
+""")
+
+GEODESIC = assemble("""
+gray.threshold g0 -> b0 = 100       # mask
+gray.threshold g0 -> b1 = 250       # seeds
+control.skip_black b1               # no seed: nothing to grow
+repeat
+binary.dilate b1 -> b2
+binary.and b2, b0 -> b1 until !change
+""")
+
+
+def state(core: SoftCore) -> dict[str, np.ndarray]:
+    return {
+        **{f"g{i}": s.to_numpy() for i, s in enumerate(core.gray_slots)},
+        **{f"b{i}": s.to_numpy() for i, s in enumerate(core.binary_slots)},
+    }
 
 
 def test_program_matches_direct_calls():
     samples = sample_foveas(6, seed=3)
     core = SoftCore(samples.gray)
-    report = core.run(PROGRAM)
-    smooth = reference.local_average(samples.gray)
-    candidates = (smooth - samples.gray) > 6.0
+    report = core.run(DETECT)
+    candidates = (reference.local_average(samples.gray) - samples.gray) > 6.0
     kept = reference.remove_single_pixels(candidates)
     grown = reference.reconstruct(kept, reference.dilate(kept))
     np.testing.assert_array_equal(core.slot("b4").to_numpy(), grown & candidates)
-    assert len(report.steps) == len(PROGRAM)
-    flags = report.steps[-1].flags
-    np.testing.assert_array_equal(flags.black, ~(grown & candidates).any(axis=(1, 2)))
-    assert report.fpga_ns > 0 and report.measured_ns > 0
+    np.testing.assert_array_equal(report.flags["b4"].black, ~(grown & candidates).any(axis=(1, 2)))
+    assert len(report.steps) == len(DETECT) and report.fpga_seconds() > 0
+    assert all(step.measured_ns > 0 for step in report.steps)  # step mode times each one
 
 
-def test_flags_are_read_after_every_binary_instruction():
-    core = SoftCore(np.zeros((2, 128, 128), np.float32))
-    report = core.run([Instruction("gray.threshold", ("g0",), "b0", 1.0)])
-    assert report.steps[0].flags.black.all() and not report.steps[0].flags.change.any()
+@pytest.mark.parametrize("program", [DETECT, GEODESIC, load_program("paper")],
+                         ids=["detect", "geodesic", "paper"])  # fmt: skip
+def test_every_mode_gives_the_same_bits_and_flags(program):
+    samples = sample_foveas(5, seed=11)
+    results = {}
+    for mode in MODES:
+        core = SoftCore(samples.gray)
+        report = core.run(program, mode)
+        results[mode] = (state(core), report)
+    (first_state, first_report), *others = results.values()
+    for other_state, other_report in others:
+        for slot in first_state:
+            np.testing.assert_array_equal(other_state[slot], first_state[slot], err_msg=slot)
+        assert other_report.flags.keys() == first_report.flags.keys()
+        for slot, flags in first_report.flags.items():
+            for name in ("white", "black", "change"):
+                np.testing.assert_array_equal(
+                    getattr(other_report.flags[slot], name), getattr(flags, name)
+                )
+        np.testing.assert_array_equal(other_report.skipped, first_report.skipped)
+        assert [s.foveas for s in other_report.steps] == [s.foveas for s in first_report.steps]
+
+
+def test_loops_run_per_fovea_until_their_change_flag_clears():
+    x = np.zeros((3, 128, 128), np.float32)
+    x[0, 10:20, 10:100] = 200  # a long bar: many passes
+    x[0, 15, 11] = 255
+    x[1, 50:53, 50:53] = 200  # a small blob: few passes
+    x[1, 51, 51] = 255
+    x[2] = 200  # no seed: skipped before the loop
+    core = SoftCore(x)
+    report = core.run(GEODESIC, "batched")
+    mask, seeds = x > 100, x > 250
+    np.testing.assert_array_equal(core.slot("b1").to_numpy()[:2],
+                                  reference.reconstruct(seeds, mask)[:2])  # fmt: skip
+    np.testing.assert_array_equal(report.skipped, [False, False, True])
+    assert not core.slot("b1").to_numpy()[2].any()  # the skipped fovea's slot was never written
+    per_pass = [s.foveas for s in report.steps if s.instruction.opcode == "binary.dilate"]
+    assert per_pass[0] == 2 and per_pass[-1] == 1 and len(per_pass) > 80  # the bar outlasts
+
+
+def test_a_loop_that_never_settles_is_reported():
+    never = assemble("""
+    repeat
+    binary.not b1 -> b2
+    binary.not b2 -> b3
+    binary.not b3 -> b1 until !change
+    """)
+    core = SoftCore(np.zeros((2, 128, 128), np.float32), max_loop_iterations=20)
+    with pytest.raises(NonTerminatingProgramError, match=r"foveas \[0, 1\] still change after 20"):
+        core.run(never, "batched")
 
 
 @pytest.mark.parametrize(
     "instruction,match",
     [
-        (Instruction("binary.erode", ("b0",), "b16"), r"slot 'b16' does not exist"),
-        (Instruction("gray.abs", ("g4",), "g1"), r"slot 'g4' does not exist"),
-        (Instruction("gray.blur", ("g0",), "g1"), r"unknown opcode"),
-        (Instruction("gray.add", ("g0",), "g1"), r"takes 2 source slot\(s\), got 1"),
-        (Instruction("binary.erode", ("g0",), "b1"), r"slot 'g0' must be a b-slot"),
-        (Instruction("binary.erode", ("b1",), "b1"), r"target slot must differ"),
+        (Instruction("binary.erode", (0,), 16), r"slot 'b16' does not exist"),
+        (Instruction("gray.abs", (4,), 1), r"slot 'g4' does not exist"),
+        (Instruction("gray.blur", (0,), 1), r"unknown opcode"),
+        (Instruction("gray.add", (0,), 1), r"takes 2 source slot\(s\), got 1"),
+        (Instruction("binary.erode", (1,), 1), r"target slot must differ"),
     ],
 )
 def test_bad_programs_are_rejected_before_they_run(instruction, match):
     core = SoftCore(np.ones((1, 128, 128), np.float32))
-    first = Instruction("gray.threshold", ("g0",), "b5", 0.5)  # would make b5 all white
-    with pytest.raises(ValueError, match=r"instruction 2 .*" + match):
+    first = Instruction("gray.threshold", (0,), 5, 0.5)  # would make b5 all white
+    with pytest.raises(ValueError, match=match):
         core.run([first, instruction])
     assert not core.slot("b5").to_numpy().any()  # nothing ran: the program is checked first
+
+
+def test_unknown_mode_and_empty_program():
+    core = SoftCore(np.zeros((1, 128, 128), np.float32))
+    with pytest.raises(ValueError, match=r"mode: expected one of step, batched"):
+        core.run(DETECT, "turbo")
+    with pytest.raises(ValueError, match=r"program: no instructions"):
+        core.run([])
+
+
+def test_more_foveas_than_the_memory_holds_are_rejected():
+    with pytest.raises(ValueError, match=r"3 fovea contexts of 288 KiB do not fit.*holds 2"):
+        SoftCore(np.zeros((3, 128, 128), np.float32), max_foveas=2)
 
 
 def test_slot_counts_come_from_the_model():
@@ -68,17 +142,14 @@ def test_slot_counts_come_from_the_model():
         core.slot("b4")
 
 
-def test_budget_of_the_paper_program():
-    core = SoftCore(np.zeros((1, 128, 128), np.float32))
-    program = [Instruction("gray.abs", ("g0",), "g1")] * 4 + [
-        Instruction("binary.not", ("b0",), "b1")
-    ] * 50
-    budget = core.budget(Stream.parse("3x1920x1080@16.6"), program)
+def test_modelled_time_counts_foveas_and_units():
+    core = SoftCore(np.zeros((4, 128, 128), np.float32))
+    report = core.run(load_program("paper"), "batched")
+    model = core.model
+    assert report.ops("gray") == 4 * 4 and report.ops("binary") == 50 * 4
+    assert report.fpga_seconds("gray") == pytest.approx(
+        16 * model.gray_op_seconds + 4 * model.issue_seconds
+    )
+    assert report.kernel_seconds["gray"] > 0 and report.kernel_seconds["binary"] > 0
+    budget = frame_budget(model, Stream.parse("3x1920x1080@16.6"), 4, 50)
     assert budget.foveas_per_frame == pytest.approx(45, abs=1)
-
-
-def test_gray_results_land_in_gray_slots(rng):
-    x = rng.uniform(0, 255, (3, 128, 128)).astype(np.float32)
-    core = SoftCore(x)
-    core.run([Instruction("gray.edge", ("g0",), "g1", 45.0)])
-    np.testing.assert_array_equal(core.slot("g1").to_numpy(), gray.edge(x, 45))

@@ -1,0 +1,380 @@
+"""The soft core's instruction set: 64-bit instruction words, and their text form.
+
+An instruction names a unit and one processing element (opcode), up to two source slots, one
+target slot and a 32-bit immediate, as the paper's MicroBlaze instruction words do (section 5.3),
+plus two control bits for loops.
+
+Word layout (bit 63 is the most significant)::
+
+    63..60  unit       0 gray, 1 binary, 2 control
+    59..54  opcode     index into the unit's PE table (OPCODES)
+    53..49  source A   slot index (gray slots g0.., binary slots b.., by the PE's signature)
+    48..44  source B   slot index, 0 when unused
+    43..39  target     slot index
+    38      repeat     this instruction opens a loop
+    37      until      this instruction closes the loop: repeat while its change flag is set
+    36..32  reserved   0
+    31..0   immediate  IEEE-754 single (threshold level, diffusion rate, edge orientation)
+
+Text form, one instruction a line (``#`` starts a comment)::
+
+    gray.local_average g0 -> g1
+    gray.threshold g2 -> b0 = 6.0
+    repeat
+    binary.dilate b1 -> b2
+    binary.and b2, b0 -> b1 until !change
+    control.skip_black b1
+
+``repeat`` marks the next instruction as the start of a loop; ``until !change`` on a later
+instruction closes it: each fovea runs the block again while that instruction changed its target,
+at most :data:`MAX_LOOP_ITERATIONS` times.  ``control.skip_black bN`` drops, for the rest of the
+program, every fovea whose slot bN is all black.
+"""
+
+from __future__ import annotations
+
+import re
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+PROGRAMS = Path(__file__).with_name("programs")
+"""Built-in programs: ``host/programs/NAME.fovea``."""
+
+MAX_LOOP_ITERATIONS = 128 * 128
+"""Loop bound per fovea: a geodesic loop adds a pixel per changing pass, so a fovea's 16,384 pixels
+bound every monotone loop; a program that reaches it is reported as not terminating."""
+
+UNITS = ("gray", "binary", "control")
+
+
+@dataclass(frozen=True)
+class Opcode:
+    """One processing element.
+
+    Attributes
+    ----------
+    unit : str
+        ``"gray"``, ``"binary"`` or ``"control"``.
+    name : str
+        The PE's name within its unit.
+    code : int
+        Its 6-bit opcode.
+    sources : str
+        Slot kind of each source, ``"g"`` or ``"b"`` (e.g. ``"gg"``).
+    target : str
+        Slot kind of the target, or ``""`` for control instructions.
+    immediate : str
+        What the immediate means, or ``""`` when unused.
+    """
+
+    unit: str
+    name: str
+    code: int
+    sources: str
+    target: str
+    immediate: str = ""
+
+    @property
+    def mnemonic(self) -> str:
+        return f"{self.unit}.{self.name}"
+
+
+_TABLE = [
+    Opcode("gray", "local_average", 0, "g", "g"),
+    Opcode("gray", "diffusion", 1, "g", "g", "rate"),
+    Opcode("gray", "edge", 2, "g", "g", "orientation"),
+    Opcode("gray", "threshold", 3, "g", "b", "level"),
+    Opcode("gray", "threshold_map", 4, "gg", "b"),
+    Opcode("gray", "add", 5, "gg", "g"),
+    Opcode("gray", "sub", 6, "gg", "g"),
+    Opcode("gray", "mul", 7, "gg", "g"),
+    Opcode("gray", "abs", 8, "g", "g"),
+    Opcode("gray", "add_imm", 9, "g", "g", "value"),
+    Opcode("gray", "mul_imm", 10, "g", "g", "value"),
+    Opcode("binary", "erode", 0, "b", "b"),
+    Opcode("binary", "erode_cross", 1, "b", "b"),
+    Opcode("binary", "dilate", 2, "b", "b"),
+    Opcode("binary", "dilate_cross", 3, "b", "b"),
+    Opcode("binary", "remove_single_pixels", 4, "b", "b"),
+    Opcode("binary", "reconstruct", 5, "bb", "b"),
+    Opcode("binary", "and", 6, "bb", "b"),
+    Opcode("binary", "or", 7, "bb", "b"),
+    Opcode("binary", "xor", 8, "bb", "b"),
+    Opcode("binary", "not", 9, "b", "b"),
+    Opcode("control", "skip_black", 0, "b", ""),
+]
+OPCODES: dict[str, Opcode] = {op.mnemonic: op for op in _TABLE}
+"""Every opcode by mnemonic, e.g. ``OPCODES["binary.erode"]``."""
+_BY_CODE = {(UNITS.index(op.unit), op.code): op for op in _TABLE}
+
+
+@dataclass(frozen=True)
+class Instruction:
+    """One decoded instruction.
+
+    Attributes
+    ----------
+    opcode : str
+        A key of :data:`OPCODES`.
+    sources : tuple of int
+        Source slot indices (their kinds come from the opcode).
+    target : int
+        Target slot index (0 for control instructions).
+    immediate : float
+        The immediate (float32 precision).
+    repeat : bool
+        Opens a loop.
+    until_no_change : bool
+        Closes the innermost open loop.
+    line : int
+        Source line in the program text, 0 when built in code; used in error messages.
+    """
+
+    opcode: str
+    sources: tuple[int, ...]
+    target: int = 0
+    immediate: float = 0.0
+    repeat: bool = False
+    until_no_change: bool = False
+    line: int = 0
+
+    @property
+    def op(self) -> Opcode:
+        return OPCODES[self.opcode]
+
+    def source_slots(self) -> list[str]:
+        """Source slot names, e.g. ``["b2", "b3"]`` (``?`` for a source the opcode lacks)."""
+        kinds = self.op.sources if self.opcode in OPCODES else ""
+        return [
+            f"{kinds[i] if i < len(kinds) else '?'}{index}" for i, index in enumerate(self.sources)
+        ]
+
+    def target_slot(self) -> str | None:
+        """Target slot name, or None for control instructions."""
+        if self.opcode not in OPCODES:
+            return f"?{self.target}"
+        return f"{self.op.target}{self.target}" if self.op.target else None
+
+    def encode(self) -> int:
+        """The 64-bit instruction word."""
+        op = self.op
+        a = self.sources[0] if len(self.sources) > 0 else 0
+        b = self.sources[1] if len(self.sources) > 1 else 0
+        for name, value in (("source A", a), ("source B", b), ("target", self.target)):
+            if not 0 <= value < 32:
+                raise ValueError(f"{self.where()}: {name} slot {value} does not fit 5 bits")
+        imm = struct.unpack("<I", struct.pack("<f", self.immediate))[0]
+        return (
+            UNITS.index(op.unit) << 60
+            | op.code << 54
+            | a << 49
+            | b << 44
+            | self.target << 39
+            | int(self.repeat) << 38
+            | int(self.until_no_change) << 37
+            | imm
+        )
+
+    @classmethod
+    def decode(cls, word: int) -> Instruction:
+        """The instruction of a 64-bit word.
+
+        Raises
+        ------
+        ValueError
+            An unknown unit or opcode, or reserved bits set.
+        """
+        unit, code = word >> 60 & 0xF, word >> 54 & 0x3F
+        op = _BY_CODE.get((unit, code))
+        if op is None:
+            raise ValueError(f"word {word:#018x}: unknown unit {unit} / opcode {code}")
+        if word >> 32 & 0x1F:
+            raise ValueError(f"word {word:#018x}: reserved bits 36..32 are set")
+        sources = (word >> 49 & 0x1F, word >> 44 & 0x1F)[: len(op.sources)]
+        (immediate,) = struct.unpack("<f", struct.pack("<I", word & 0xFFFFFFFF))
+        return cls(
+            op.mnemonic,
+            tuple(sources),
+            word >> 39 & 0x1F,
+            immediate,
+            bool(word >> 38 & 1),
+            bool(word >> 37 & 1),
+        )
+
+    def where(self) -> str:
+        return f"line {self.line} ({self})" if self.line else f"instruction {self}"
+
+    def __str__(self) -> str:
+        text = self.opcode + " " + ", ".join(self.source_slots())
+        if self.target_slot():
+            text += f" -> {self.target_slot()}"
+        if self.opcode in OPCODES and self.op.immediate:
+            text += f" = {self.immediate:g}"
+        if self.until_no_change:
+            text += " until !change"
+        return text
+
+
+_LINE = re.compile(
+    r"(?P<opcode>\w+\.\w+)\s+(?P<sources>[gb]\d+(?:\s*,\s*[gb]\d+)*)"
+    r"(?:\s*->\s*(?P<target>[gb]\d+))?(?:\s*=\s*(?P<immediate>\S+))?"
+    r"(?P<until>\s+until\s+!change)?"
+)
+
+
+def assemble(text: str) -> list[Instruction]:
+    """Parse program text into instructions.
+
+    Raises
+    ------
+    ValueError
+        A malformed line, an unknown opcode, slots of the wrong kind or number, a missing or
+        unexpected immediate, ``repeat`` without a closing ``until !change`` (or the reverse);
+        the message names the line.
+    """
+    program: list[Instruction] = []
+    pending_repeat = False
+    open_loops: list[int] = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        if line == "repeat":
+            if pending_repeat:
+                raise ValueError(f"line {number}: two repeats in a row open no instruction")
+            pending_repeat = True
+            continue
+        match = _LINE.fullmatch(line)
+        if not match:
+            raise ValueError(
+                f"line {number}: cannot parse {line!r}; expected "
+                "'unit.op SRC[, SRC] [-> TARGET] [= IMMEDIATE] [until !change]'"
+            )
+        op = OPCODES.get(match["opcode"])
+        if op is None:
+            raise ValueError(f"line {number}: unknown opcode {match['opcode']!r}")
+        sources = [s.strip() for s in match["sources"].split(",")]
+        if len(sources) != len(op.sources):
+            raise ValueError(
+                f"line {number}: {op.mnemonic} takes {len(op.sources)} source slot(s), "
+                f"got {len(sources)}"
+            )
+        for slot, kind in zip(sources, op.sources, strict=True):
+            if slot[0] != kind:
+                raise ValueError(
+                    f"line {number}: source {slot} of {op.mnemonic} must be a {kind}-slot"
+                )
+        target = match["target"]
+        if op.target and target is None:
+            raise ValueError(f"line {number}: {op.mnemonic} needs a target slot (-> {op.target}N)")
+        if not op.target and target is not None:
+            raise ValueError(f"line {number}: {op.mnemonic} has no target")
+        if target is not None and target[0] != op.target:
+            raise ValueError(
+                f"line {number}: target {target} of {op.mnemonic} must be a {op.target}-slot"
+            )
+        immediate = 0.0
+        if op.immediate:
+            if match["immediate"] is None:
+                raise ValueError(f"line {number}: {op.mnemonic} needs '= {op.immediate}'")
+            try:
+                immediate = float(match["immediate"])
+            except ValueError:
+                raise ValueError(
+                    f"line {number}: immediate {match['immediate']!r} is not a number"
+                ) from None
+        elif match["immediate"] is not None:
+            raise ValueError(f"line {number}: {op.mnemonic} takes no immediate")
+        until = match["until"] is not None
+        program.append(
+            Instruction(
+                op.mnemonic,
+                tuple(int(s[1:]) for s in sources),
+                int(target[1:]) if target else 0,
+                immediate,
+                pending_repeat or (until and not open_loops),  # alone: a one-instruction loop
+                until,
+                number,
+            )
+        )
+        if program[-1].repeat:
+            open_loops.append(len(program) - 1)
+        if until:
+            open_loops.pop()
+        pending_repeat = False
+    if pending_repeat:
+        raise ValueError("end of program: 'repeat' is not followed by an instruction")
+    loops(program)
+    return program
+
+
+def loops(program: list[Instruction]) -> dict[int, int]:
+    """The loops of a program: the index of each closing instruction mapped to its opening one.
+
+    Raises
+    ------
+    ValueError
+        A loop that is opened and never closed, or closed and never opened.
+    """
+    ends: dict[int, int] = {}
+    open_loops: list[int] = []
+    for index, instruction in enumerate(program):
+        if instruction.repeat:
+            open_loops.append(index)
+        if instruction.until_no_change:
+            if not open_loops:
+                raise ValueError(f"{instruction.where()}: 'until !change' closes no open loop")
+            ends[index] = open_loops.pop()
+    if open_loops:
+        raise ValueError(
+            f"{program[open_loops[-1]].where()}: the loop opened here has no 'until !change'"
+        )
+    return ends
+
+
+def disassemble(program: list[Instruction]) -> str:
+    """Program text that :func:`assemble` turns back into ``program``."""
+    lines = []
+    for instruction in program:
+        if instruction.repeat and not instruction.until_no_change:
+            lines.append("repeat")
+        lines.append(str(instruction))
+    return "\n".join(lines) + "\n"
+
+
+def encode(program: list[Instruction]) -> list[int]:
+    """The instruction words of a program."""
+    return [instruction.encode() for instruction in program]
+
+
+def decode(words: list[int]) -> list[Instruction]:
+    """The instructions of instruction words."""
+    return [Instruction.decode(word) for word in words]
+
+
+def builtin_programs() -> list[str]:
+    """Names of the built-in programs."""
+    return sorted(p.stem for p in PROGRAMS.glob("*.fovea"))
+
+
+def load_program(spec: str) -> list[Instruction]:
+    """Assemble a program file, or a built-in program by name (e.g. ``"paper"``).
+
+    Raises
+    ------
+    ValueError
+        Neither a readable file nor a built-in name, or the text does not assemble.
+    """
+    path = Path(spec)
+    if not path.is_file():
+        path = PROGRAMS / f"{spec}.fovea"
+    if not path.is_file():
+        raise ValueError(
+            f"program: {spec!r} is neither a program file nor a built-in program "
+            f"({', '.join(builtin_programs())})"
+        )
+    try:
+        return assemble(path.read_text())
+    except ValueError as error:
+        raise ValueError(f"{path.name}: {error}") from None
