@@ -23,6 +23,8 @@ from host.launch import KernelName, launch
 from host.operands import resolve, target
 from host.status import Flags, StatusLines
 
+NOT_KERNEL = ("binary/logic.cl", "binary_not")
+
 BinaryOperand = np.ndarray | BinaryBatch
 BinaryResult = np.ndarray | BinaryBatch | tuple[np.ndarray | BinaryBatch, Flags]
 
@@ -40,6 +42,8 @@ def _run(
     foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
     status = StatusLines(resolved.device, resolved.count, flags, partial=foveas is not None)
     sources = [batch.buffer for batch in resolved.batches.values()]
+    if kernel == NOT_KERNEL:  # logic kernels all take (a, b, ...); NOT reads a only
+        sources *= 2
     launch(
         resolved.device,
         kernel,
@@ -193,7 +197,7 @@ def logic_not(
     active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """``~x``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_not"), {"x": x}, flags, device, out, active)
+    return _run(NOT_KERNEL, {"x": x}, flags, device, out, active)
 
 
 def pack(x: np.ndarray, *, device: DeviceContext | None = None) -> BinaryBatch:

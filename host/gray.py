@@ -233,14 +233,15 @@ def _pointwise(
     resolved = resolve(device, gray=operands)
     result = target(out, resolved, GrayBatch)
     foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
-    buffers = [batch.buffer for batch in resolved.batches.values()]
-    kernel, extra = (name, ()) if scalar is None else (f"{name}_scalar", (scalar,))
-    launch(
+    first, *second = [batch.buffer for batch in resolved.batches.values()]
+    kernel = name if scalar is None else f"{name}_scalar"
+    launch(  # every arithmetic kernel takes (a, b, scalar, dst); unused operands repeat a
         resolved.device,
         ("gray/arithmetic.cl", kernel),
         resolved.count,
-        *buffers,
-        *extra,
+        first,
+        second[0] if second else first,
+        0.0 if scalar is None else scalar,
         result.buffer,
         active=foveas,
     )

@@ -8,10 +8,10 @@
  */
 #include "binary/window3x3.h"
 
-#define ROW_OR3(w, c, e) ((w) | (c) | (e))
-#define OUT_SQUARE(n, w, c, e, s) ((n) | ROW_OR3(w, c, e) | (s))
-#define ROW_CENTRE(w, c, e) (c)
-#define OUT_CROSS(n, w, c, e, s) ((n) | (w) | (c) | (e) | (s))
+#define DILATE_ROW_SQUARE(w, c, e) ((w) | (c) | (e))
+#define DILATE_OUT_SQUARE(n, w, c, e, s) ((n) | DILATE_ROW_SQUARE(w, c, e) | (s))
+#define DILATE_ROW_CROSS(w, c, e) (c)
+#define DILATE_OUT_CROSS(n, w, c, e, s) ((n) | (w) | (c) | (e) | (s))
 
-BIN_WINDOW_KERNEL(binary_dilate, 0UL, ROW_OR3, OUT_SQUARE)
-BIN_WINDOW_KERNEL(binary_dilate_cross, 0UL, ROW_CENTRE, OUT_CROSS)
+BIN_WINDOW_KERNEL(binary_dilate, 0UL, DILATE_ROW_SQUARE, DILATE_OUT_SQUARE)
+BIN_WINDOW_KERNEL(binary_dilate_cross, 0UL, DILATE_ROW_CROSS, DILATE_OUT_CROSS)

@@ -8,10 +8,10 @@
  */
 #include "binary/window3x3.h"
 
-#define ROW_AND3(w, c, e) ((w) & (c) & (e))
-#define OUT_SQUARE(n, w, c, e, s) ((n) & ROW_AND3(w, c, e) & (s))
-#define ROW_CENTRE(w, c, e) (c)
-#define OUT_CROSS(n, w, c, e, s) ((n) & (w) & (c) & (e) & (s))
+#define ERODE_ROW_SQUARE(w, c, e) ((w) & (c) & (e))
+#define ERODE_OUT_SQUARE(n, w, c, e, s) ((n) & ERODE_ROW_SQUARE(w, c, e) & (s))
+#define ERODE_ROW_CROSS(w, c, e) (c)
+#define ERODE_OUT_CROSS(n, w, c, e, s) ((n) & (w) & (c) & (e) & (s))
 
-BIN_WINDOW_KERNEL(binary_erode, ~0UL, ROW_AND3, OUT_SQUARE)
-BIN_WINDOW_KERNEL(binary_erode_cross, ~0UL, ROW_CENTRE, OUT_CROSS)
+BIN_WINDOW_KERNEL(binary_erode, ~0UL, ERODE_ROW_SQUARE, ERODE_OUT_SQUARE)
+BIN_WINDOW_KERNEL(binary_erode_cross, ~0UL, ERODE_ROW_CROSS, ERODE_OUT_CROSS)

@@ -5,29 +5,36 @@
  */
 #include "common/foveacl.h"
 
-#define BIN_POINTWISE_KERNEL(NAME, PARAMS, EXPR)                                                    \
-    FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict a PARAMS,                  \
-                               __global bin_beat_t *restrict dst,                               \
-                               __global uint *restrict flags FCL_FOVEA_LIST_ARG) {              \
+/*
+ * Applies EXPR, an expression of x = A[i] and y = B[i], to the 32 beats of one fovea (global or
+ * local memory), accumulating the output's status into *STATUS when WITH_STATUS.  A statement.
+ */
+#define BIN_POINTWISE_SWEEP(A, B, DST, EXPR, WITH_STATUS, STATUS)                                   \
+    {                                                                                               \
+        FCL_PIPELINE                                                                                \
+        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+            const bin_beat_t x = (A)[fcl_i], y = (B)[fcl_i];                                        \
+            const bin_beat_t fcl_out = (EXPR);                                                      \
+            if (WITH_STATUS) fcl_status_beat((STATUS), fcl_out, (DST)[fcl_i]);                      \
+            (DST)[fcl_i] = fcl_out;                                                                 \
+        }                                                                                           \
+    }
+
+#define BIN_POINTWISE_KERNEL(NAME, EXPR)                                                            \
+    FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict a,                               \
+                               __global const bin_beat_t *restrict b,                               \
+                               __global bin_beat_t *restrict dst,                                   \
+                               __global uint *restrict flags FCL_FOVEA_LIST_ARG) {                  \
         const size_t fovea = FCL_FOVEA();                                                           \
         const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
         fcl_status_t status;                                                                        \
-        fcl_status_init(&status);                                                    \
-        FCL_PIPELINE                                                                                \
-        for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {                                             \
-            const bin_beat_t x = a[base + i];                                                       \
-            const bin_beat_t out = (EXPR);                                                          \
-            if (FOVEACL_FLAGS) fcl_status_beat(&status, out, dst[base + i]);                        \
-            dst[base + i] = out;                                                                    \
-        }                                                                                           \
-        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);                                  \
+        fcl_status_init(&status);                                                                   \
+        BIN_POINTWISE_SWEEP(a + base, b + base, dst + base, EXPR, FOVEACL_FLAGS, &status);          \
+        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);                                 \
     }
 
-/* the second operand, comma included; empty for NOT */
-#define TWO_FOVEAS , __global const bin_beat_t *restrict b
-#define NO_OPERAND
-
-BIN_POINTWISE_KERNEL(binary_and, TWO_FOVEAS, x & b[base + i])
-BIN_POINTWISE_KERNEL(binary_or, TWO_FOVEAS, x | b[base + i])
-BIN_POINTWISE_KERNEL(binary_xor, TWO_FOVEAS, x ^ b[base + i])
-BIN_POINTWISE_KERNEL(binary_not, NO_OPERAND, ~x)
+/* NOT reads one operand: the host passes it as both a and b */
+BIN_POINTWISE_KERNEL(binary_and, x & y)
+BIN_POINTWISE_KERNEL(binary_or, x | y)
+BIN_POINTWISE_KERNEL(binary_xor, x ^ y)
+BIN_POINTWISE_KERNEL(binary_not, ~x)

@@ -2,12 +2,13 @@
  * Binary processor PE "reconstruction": binary reconstruction by dilation, 8-connected.
  * Reference: skimage.morphology.reconstruction(marker & mask, mask) (method "dilation", 3x3 footprint).
  *
- * Both operands are copied into the work-group's __local memory (two BRAM slots).  The marker then
- * grows by geodesic dilation, (3x3 dilation) AND mask, applied row by row in place, in a downward and
- * an upward sweep; inside a row, the dilation repeats until the row is stable, so a run of mask pixels
- * touched by the marker fills in one visit.  Passes repeat until one leaves the global change flag
- * clear.  Every changing pass adds at least one pixel, so RECON_MAX_PASSES = FOVEA_PIXELS + 1 fixed
- * passes always reach the fixed point: the bound is there for the hardware, not a truncation.
+ * Both operands are copied into the work-group's __local memory (two BRAM slots) as 128 rows.  The
+ * marker then grows by geodesic dilation, (3x3 dilation) AND mask, applied row by row in place, in
+ * a downward and an upward sweep; inside a row, the dilation repeats until the row is stable, so a
+ * run of mask pixels touched by the marker fills in one visit.  Passes repeat until one leaves the
+ * global change flag clear.  Every changing pass adds at least one pixel, so RECON_MAX_PASSES =
+ * FOVEA_PIXELS + 1 fixed passes always reach the fixed point: the bound is there for the hardware,
+ * not a truncation.
  *
  * Border: outside pixels are 0 (they are never part of the mask).  Work-group: (1, 1, 1), one fovea.
  */
@@ -45,8 +46,27 @@ inline int recon_row(__local bin_row_t *marker, __local const bin_row_t *mask, c
     return cur.x != old.x || cur.y != old.y;
 }
 
-FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *marker,
-                                         __global const bin_row_t *mask, __global bin_row_t *dst,
+/* grow GROWN (already ANDed with LIMIT) to the reconstruction; both are 128 local rows */
+inline void bin_reconstruct_rows(__local bin_row_t *grown, __local const bin_row_t *limit) {
+    for (int pass = 0; pass < RECON_MAX_PASSES; ++pass) {
+        int change = 0;
+        for (int y = 0; y < FOVEA_SIZE; ++y) change |= recon_row(grown, limit, y);
+        for (int y = FOVEA_SIZE - 1; y >= 0; --y) change |= recon_row(grown, limit, y);
+        if (!change) break;
+    }
+}
+
+/* rows 4i .. 4i+3 of a local row array as one beat */
+inline bin_beat_t bin_rows_beat(__local const bin_row_t *rows, const int i) {
+    const int y = i * BIN_ROWS_PER_BEAT;
+    const ulong4 top = FCL_SHUFFLE2(ulong4, rows[y], rows[y + 1], 0, 1, 2, 3);
+    const ulong4 bottom = FCL_SHUFFLE2(ulong4, rows[y + 2], rows[y + 3], 0, 1, 2, 3);
+    return FCL_SHUFFLE2(ulong8, top, bottom, 0, 1, 2, 3, 4, 5, 6, 7);
+}
+
+FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *restrict marker,
+                                         __global const bin_row_t *restrict mask,
+                                         __global bin_beat_t *restrict dst,
                                          __global uint *flags FCL_FOVEA_LIST_ARG) {
     __local bin_row_t grown[FOVEA_SIZE];
     __local bin_row_t limit[FOVEA_SIZE];
@@ -58,18 +78,15 @@ FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *marker,
         limit[y] = mask[base + y];
         grown[y] = marker[base + y] & limit[y];
     }
-    for (int pass = 0; pass < RECON_MAX_PASSES; ++pass) {
-        int change = 0;
-        for (int y = 0; y < FOVEA_SIZE; ++y) change |= recon_row(grown, limit, y);
-        for (int y = FOVEA_SIZE - 1; y >= 0; --y) change |= recon_row(grown, limit, y);
-        if (!change) break;
-    }
-    fcl_row_status_t status;
-    fcl_row_status_init(&status);
+    bin_reconstruct_rows(grown, limit);
+    fcl_status_t status;
+    fcl_status_init(&status);
+    __global bin_beat_t *out = dst + fovea * BIN_BEATS_PER_FOVEA;
     FCL_PIPELINE
-    for (int y = 0; y < FOVEA_SIZE; ++y) {
-        if (FOVEACL_FLAGS) fcl_row_status(&status, grown[y], dst[base + y]);
-        dst[base + y] = grown[y];
+    for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {
+        const bin_beat_t beat = bin_rows_beat(grown, i);
+        if (FOVEACL_FLAGS) fcl_status_beat(&status, beat, out[i]);
+        out[i] = beat;
     }
-    if (FOVEACL_FLAGS) flags[fovea] = fcl_row_status_word(&status);
+    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);
 }

@@ -6,7 +6,7 @@
  */
 #include "binary/window3x3.h"
 
-#define ROW_OR3(w, c, e) ((w) | (c) | (e))
-#define OUT_HAS_NEIGHBOUR(n, w, c, e, s) ((c) & ((n) | (w) | (e) | (s)))
+#define SINGLE_ROW_ANY(w, c, e) ((w) | (c) | (e))
+#define SINGLE_OUT_HAS_NEIGHBOUR(n, w, c, e, s) ((c) & ((n) | (w) | (e) | (s)))
 
-BIN_WINDOW_KERNEL(binary_remove_single_pixels, 0UL, ROW_OR3, OUT_HAS_NEIGHBOUR)
+BIN_WINDOW_KERNEL(binary_remove_single_pixels, 0UL, SINGLE_ROW_ANY, SINGLE_OUT_HAS_NEIGHBOUR)

@@ -45,44 +45,55 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
 }
 
 /*
- * Defines kernel NAME(src, dst, flags).  A PE has two stages, as the hardware's row pipeline:
+ * Applies a two-stage PE to one fovea, as the hardware's row pipeline:
  *   ROW_PE(w, c, e)          combines each row with its west and east neighbours into the value the
  *                            rows above and below contribute;
  *   OUT_PE(n, w, c, e, s)    gives the output from that value of the rows above (n) and below (s)
  *                            and the centre row's own west, centre and east pixels.
- * FILL (0UL or ~0UL) is the border value.  The line buffer is three beats of registers.  With
- * FOVEACL_FLAGS the kernel writes each fovea's status word (white, black, change) to flags[fovea].
+ * SRC and DST point at the fovea's first beat (global or local memory); FILL (0UL or ~0UL) is the
+ * border value.  The line buffer is three beats of registers.  When WITH_STATUS, the output's
+ * status is accumulated into *STATUS (an fcl_status_t).  A statement.
+ */
+#define BIN_WINDOW_SWEEP(SRC, DST, FILL, ROW_PE, OUT_PE, WITH_STATUS, STATUS)                       \
+    {                                                                                               \
+        const bin_beat_t fcl_outside = (bin_beat_t)(FILL);                                          \
+        bin_beat_t fcl_c = (SRC)[0];                                                                \
+        bin_beat_t fcl_w = bin_shift_west(fcl_c, FILL), fcl_e = bin_shift_east(fcl_c, FILL);        \
+        bin_beat_t fcl_h = ROW_PE(fcl_w, fcl_c, fcl_e);                                             \
+        bin_beat_t fcl_h_above = ROW_PE(fcl_outside, fcl_outside, fcl_outside);                     \
+        FCL_PIPELINE                                                                                \
+        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+            const bin_beat_t fcl_c_next =                                                           \
+                fcl_i + 1 < BIN_BEATS_PER_FOVEA ? (SRC)[fcl_i + 1] : fcl_outside;                   \
+            const bin_beat_t fcl_w_next = bin_shift_west(fcl_c_next, FILL);                         \
+            const bin_beat_t fcl_e_next = bin_shift_east(fcl_c_next, FILL);                         \
+            const bin_beat_t fcl_h_next = ROW_PE(fcl_w_next, fcl_c_next, fcl_e_next);               \
+            const bin_beat_t fcl_out = OUT_PE(bin_north(fcl_h_above, fcl_h), fcl_w, fcl_c, fcl_e,   \
+                                              bin_south(fcl_h, fcl_h_next));                        \
+            if (WITH_STATUS) fcl_status_beat((STATUS), fcl_out, (DST)[fcl_i]);                      \
+            (DST)[fcl_i] = fcl_out;                                                                 \
+            fcl_h_above = fcl_h;                                                                    \
+            fcl_w = fcl_w_next;                                                                     \
+            fcl_c = fcl_c_next;                                                                     \
+            fcl_e = fcl_e_next;                                                                     \
+            fcl_h = fcl_h_next;                                                                     \
+        }                                                                                           \
+    }
+
+/*
+ * Defines kernel NAME(src, dst, flags) applying the PE to every fovea.  With FOVEACL_FLAGS the
+ * kernel writes each fovea's status word (white, black, change) to flags[fovea].
  */
 #define BIN_WINDOW_KERNEL(NAME, FILL, ROW_PE, OUT_PE)                                               \
-    FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict src,                        \
-                               __global bin_beat_t *restrict dst,                               \
-                               __global uint *restrict flags FCL_FOVEA_LIST_ARG) {              \
+    FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict src,                             \
+                               __global bin_beat_t *restrict dst,                                   \
+                               __global uint *restrict flags FCL_FOVEA_LIST_ARG) {                  \
         const size_t fovea = FCL_FOVEA();                                                           \
         const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
-        const bin_beat_t outside = (bin_beat_t)(FILL);                                              \
         fcl_status_t status;                                                                        \
-        fcl_status_init(&status);                                                    \
-        bin_beat_t c = src[base];                                                                   \
-        bin_beat_t w = bin_shift_west(c, FILL), e = bin_shift_east(c, FILL);                        \
-        bin_beat_t h = ROW_PE(w, c, e);                                                             \
-        bin_beat_t h_above = ROW_PE(outside, outside, outside);                                     \
-        FCL_PIPELINE                                                                                \
-        for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {                                             \
-            const bin_beat_t c_next = i + 1 < BIN_BEATS_PER_FOVEA ? src[base + i + 1] : outside;    \
-            const bin_beat_t w_next = bin_shift_west(c_next, FILL);                                 \
-            const bin_beat_t e_next = bin_shift_east(c_next, FILL);                                 \
-            const bin_beat_t h_next = ROW_PE(w_next, c_next, e_next);                               \
-            const bin_beat_t out =                                                                  \
-                OUT_PE(bin_north(h_above, h), w, c, e, bin_south(h, h_next));                       \
-            if (FOVEACL_FLAGS) fcl_status_beat(&status, out, dst[base + i]);                        \
-            dst[base + i] = out;                                                                    \
-            h_above = h;                                                                            \
-            w = w_next;                                                                             \
-            c = c_next;                                                                             \
-            e = e_next;                                                                             \
-            h = h_next;                                                                             \
-        }                                                                                           \
-        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);                                  \
+        fcl_status_init(&status);                                                                   \
+        BIN_WINDOW_SWEEP(src + base, dst + base, FILL, ROW_PE, OUT_PE, FOVEACL_FLAGS, &status);     \
+        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);                                 \
     }
 
 #endif /* FOVEACL_BINARY_WINDOW3X3_H */

@@ -197,26 +197,4 @@ inline uint fcl_status_word(const fcl_status_t *s) {
                           fcl_or_lanes(s->any_change));
 }
 
-/* the same status, for kernels that produce one 128-bit row at a time */
-typedef struct {
-    bin_row_t all_ones, any_one, any_change;
-} fcl_row_status_t;
-
-inline void fcl_row_status_init(fcl_row_status_t *s) {
-    s->all_ones = (bin_row_t)(~0UL);
-    s->any_one = (bin_row_t)(0UL);
-    s->any_change = (bin_row_t)(0UL);
-}
-
-inline void fcl_row_status(fcl_row_status_t *s, const bin_row_t out, const bin_row_t old) {
-    s->all_ones &= out;
-    s->any_one |= out;
-    s->any_change |= out ^ old;
-}
-
-inline uint fcl_row_status_word(const fcl_row_status_t *s) {
-    return fcl_flags_word(s->all_ones.x & s->all_ones.y, s->any_one.x | s->any_one.y,
-                          s->any_change.x | s->any_change.y);
-}
-
 #endif /* FOVEACL_H */

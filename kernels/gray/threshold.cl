@@ -8,39 +8,67 @@
  */
 #include "common/foveacl.h"
 
-#define GRAY_THRESHOLD_BODY(LEVEL)                                                                  \
-    const size_t fovea = FCL_FOVEA();                                                               \
-    const size_t base = fovea * GRAY_VECS_PER_FOVEA;                                                \
-    fcl_row_status_t status;                                                                    \
-    fcl_row_status_init(&status);                                                        \
-    FCL_PIPELINE                                                                                    \
-    for (int y = 0; y < FOVEA_SIZE; ++y) {                                                          \
-        ulong low = 0UL, high = 0UL; /* columns 0..63 and 64..127 */                                \
-        FCL_UNROLL                                                                                  \
-        for (int j = 0; j < GRAY_VECS_PER_ROW / 2; ++j) {                                           \
-            const size_t i = base + y * GRAY_VECS_PER_ROW + j;                                      \
-            low |= (ulong)fcl_lanes_to_bits(src[i] > (LEVEL)) << (16 * j);                         \
-        }                                                                                           \
-        FCL_UNROLL                                                                                  \
-        for (int j = GRAY_VECS_PER_ROW / 2; j < GRAY_VECS_PER_ROW; ++j) {                           \
-            const size_t i = base + y * GRAY_VECS_PER_ROW + j;                                      \
-            high |= (ulong)fcl_lanes_to_bits(src[i] > (LEVEL)) << (16 * (j - 4));                  \
-        }                                                                                           \
-        const bin_row_t row = fcl_row(low, high);                                               \
-        const size_t r = fovea * FOVEA_SIZE + y;                                                    \
-        if (FOVEACL_FLAGS) fcl_row_status(&status, row, dst[r]);                                    \
-        dst[r] = row;                                                                               \
-    }                                                                                               \
-    if (FOVEACL_FLAGS) flags[fovea] = fcl_row_status_word(&status);
-
-FCL_FOVEA_KERNEL void gray_threshold(__global const gray_vec_t *src, __global bin_row_t *dst,
-                                     __global uint *flags,
-                                     const float level FCL_FOVEA_LIST_ARG) {
-    GRAY_THRESHOLD_BODY((gray_vec_t)(level))
+/* four 64-bit halves of rows to the 4 x 128-bit row beat they make */
+inline bin_beat_t gray_beat(const ulong l0, const ulong h0, const ulong l1, const ulong h1,
+                            const ulong l2, const ulong h2, const ulong l3, const ulong h3) {
+    const ulong4 top = FCL_SHUFFLE2(ulong4, fcl_row(l0, h0), fcl_row(l1, h1), 0, 1, 2, 3);
+    const ulong4 bottom = FCL_SHUFFLE2(ulong4, fcl_row(l2, h2), fcl_row(l3, h3), 0, 1, 2, 3);
+    return FCL_SHUFFLE2(ulong8, top, bottom, 0, 1, 2, 3, 4, 5, 6, 7);
 }
 
-FCL_FOVEA_KERNEL void gray_threshold_map(__global const gray_vec_t *src,
-                                         __global const gray_vec_t *level, __global bin_row_t *dst,
+/* the 64 bits of row Y, columns 64*HALF .. 64*HALF+63; LEVEL is an expression of fcl_j */
+#define GRAY_HALF_ROW_BITS(SRC, LEVEL, Y, HALF, BITS)                                               \
+    ulong BITS = 0UL;                                                                               \
+    FCL_UNROLL                                                                                      \
+    for (int fcl_k = 0; fcl_k < GRAY_VECS_PER_ROW / 2; ++fcl_k) {                                   \
+        const int fcl_j = (Y) * GRAY_VECS_PER_ROW + (HALF) * GRAY_VECS_PER_ROW / 2 + fcl_k;         \
+        BITS |= (ulong)fcl_lanes_to_bits((SRC)[fcl_j] > (LEVEL)) << (16 * fcl_k);                   \
+    }
+
+/*
+ * Thresholds one fovea: SRC points at its first gray vector, DST at its first binary beat; LEVEL is
+ * an expression of fcl_j, the gray vector's index in the fovea.  A statement.
+ */
+#define GRAY_THRESHOLD_SWEEP(SRC, LEVEL, DST, WITH_STATUS, STATUS)                                  \
+    {                                                                                               \
+        FCL_PIPELINE                                                                                \
+        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+            const int fcl_y = fcl_i * BIN_ROWS_PER_BEAT;                                            \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y, 0, fcl_l0)                                        \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y, 1, fcl_h0)                                        \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y + 1, 0, fcl_l1)                                    \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y + 1, 1, fcl_h1)                                    \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y + 2, 0, fcl_l2)                                    \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y + 2, 1, fcl_h2)                                    \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y + 3, 0, fcl_l3)                                    \
+            GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y + 3, 1, fcl_h3)                                    \
+            const bin_beat_t fcl_out = gray_beat(fcl_l0, fcl_h0, fcl_l1, fcl_h1, fcl_l2, fcl_h2,    \
+                                                 fcl_l3, fcl_h3);                                   \
+            if (WITH_STATUS) fcl_status_beat((STATUS), fcl_out, (DST)[fcl_i]);                      \
+            (DST)[fcl_i] = fcl_out;                                                                 \
+        }                                                                                           \
+    }
+
+FCL_FOVEA_KERNEL void gray_threshold(__global const gray_vec_t *restrict src,
+                                     __global bin_beat_t *restrict dst, __global uint *flags,
+                                     const float level FCL_FOVEA_LIST_ARG) {
+    const size_t fovea = FCL_FOVEA();
+    fcl_status_t status;
+    fcl_status_init(&status);
+    GRAY_THRESHOLD_SWEEP(src + fovea * GRAY_VECS_PER_FOVEA, (gray_vec_t)(level),
+                         dst + fovea * BIN_BEATS_PER_FOVEA, FOVEACL_FLAGS, &status);
+    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);
+}
+
+FCL_FOVEA_KERNEL void gray_threshold_map(__global const gray_vec_t *restrict src,
+                                         __global const gray_vec_t *restrict level,
+                                         __global bin_beat_t *restrict dst,
                                          __global uint *flags FCL_FOVEA_LIST_ARG) {
-    GRAY_THRESHOLD_BODY(level[i])
+    const size_t fovea = FCL_FOVEA();
+    const size_t base = fovea * GRAY_VECS_PER_FOVEA;
+    fcl_status_t status;
+    fcl_status_init(&status);
+    GRAY_THRESHOLD_SWEEP(src + base, level[base + fcl_j], dst + fovea * BIN_BEATS_PER_FOVEA,
+                         FOVEACL_FLAGS, &status);
+    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);
 }

@@ -31,39 +31,56 @@ typedef struct {
 } gray_taps_t;
 
 /* the row's 16 pixels of STRIP and their west / east neighbours (one permute each on a SIMD CPU,
- * plain wiring on an FPGA) */
-inline gray_taps_t gray_taps(__global const gray_vec_t *row, const int strip) {
-    const gray_vec_t v = row[strip];
-    const gray_vec_t before = (gray_vec_t)(strip > 0 ? row[strip - 1].sf : v.s0);
-    const gray_vec_t after = (gray_vec_t)(strip < GRAY_VECS_PER_ROW - 1 ? row[strip + 1].s0 : v.sf);
-    const gray_taps_t t = {
-        FCL_SHUFFLE2(uint16, before, v, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30),
-        v,
-        FCL_SHUFFLE2(uint16, v, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16)};
-    return t;
-}
+ * plain wiring on an FPGA); defined for global rows and for local (fused) rows */
+#define GRAY_TAPS_FUNCTION(NAME, SPACE)                                                             \
+    inline gray_taps_t NAME(SPACE const gray_vec_t *row, const int strip) {                         \
+        const gray_vec_t v = row[strip];                                                            \
+        const gray_vec_t before = (gray_vec_t)(strip > 0 ? row[strip - 1].sf : v.s0);               \
+        const gray_vec_t after =                                                                    \
+            (gray_vec_t)(strip < GRAY_VECS_PER_ROW - 1 ? row[strip + 1].s0 : v.sf);                 \
+        const gray_taps_t t = {FCL_SHUFFLE2(uint16, before, v, 0, 16, 17, 18, 19, 20, 21, 22, 23,   \
+                                            24, 25, 26, 27, 28, 29, 30),                            \
+                               v,                                                                   \
+                               FCL_SHUFFLE2(uint16, v, after, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11,    \
+                                            12, 13, 14, 15, 16)};                                   \
+        return t;                                                                                   \
+    }
+
+GRAY_TAPS_FUNCTION(gray_taps, __global)
+GRAY_TAPS_FUNCTION(gray_taps_local, __local)
+
+/*
+ * Applies PE to one fovea: SRC and DST point at its first gray vector, TAPS is gray_taps (global
+ * memory) or gray_taps_local (the fused interpreter's slots).  A statement.
+ */
+#define GRAY_WINDOW_SWEEP(TAPS, SRC, DST, PE, IMM)                                                  \
+    {                                                                                               \
+        FCL_PIPELINE                                                                                \
+        for (int fcl_strip = 0; fcl_strip < GRAY_VECS_PER_ROW; ++fcl_strip) {                       \
+            gray_taps_t fcl_up = TAPS((SRC), fcl_strip);                                            \
+            gray_taps_t fcl_mid = fcl_up;                                                           \
+            FCL_PIPELINE                                                                            \
+            for (int fcl_y = 0; fcl_y < FOVEA_SIZE; ++fcl_y) {                                      \
+                const int fcl_below = FCL_MIN(fcl_y + 1, FOVEA_SIZE - 1);                           \
+                const gray_taps_t fcl_down =                                                        \
+                    TAPS((SRC) + fcl_below * GRAY_VECS_PER_ROW, fcl_strip);                         \
+                const gray_window_t fcl_win = {fcl_up.w,   fcl_up.c,   fcl_up.e,                    \
+                                               fcl_mid.w,  fcl_mid.c,  fcl_mid.e,                   \
+                                               fcl_down.w, fcl_down.c, fcl_down.e};                 \
+                (DST)[fcl_y * GRAY_VECS_PER_ROW + fcl_strip] = PE(fcl_win, (IMM));                  \
+                fcl_up = fcl_mid;                                                                   \
+                fcl_mid = fcl_down;                                                                 \
+            }                                                                                       \
+        }                                                                                           \
+    }
 
 /* Defines kernel NAME(src, dst, imm) that applies PE to every pixel of every fovea. */
 #define GRAY_WINDOW_KERNEL(NAME, PE)                                                                \
-    FCL_FOVEA_KERNEL void NAME(__global const gray_vec_t *restrict src,                       \
-                               __global gray_vec_t *restrict dst,                             \
-                               const float imm FCL_FOVEA_LIST_ARG) {                                                   \
+    FCL_FOVEA_KERNEL void NAME(__global const gray_vec_t *restrict src,                             \
+                               __global gray_vec_t *restrict dst,                                   \
+                               const float imm FCL_FOVEA_LIST_ARG) {                                \
         const size_t base = FCL_FOVEA() * GRAY_VECS_PER_FOVEA;                                      \
-        FCL_PIPELINE                                                                                \
-        for (int strip = 0; strip < GRAY_VECS_PER_ROW; ++strip) {                                   \
-            gray_taps_t up = gray_taps(src + base, strip);                                          \
-            gray_taps_t mid = up;                                                                   \
-            FCL_PIPELINE                                                                            \
-            for (int y = 0; y < FOVEA_SIZE; ++y) {                                                  \
-                const int below = FCL_MIN(y + 1, FOVEA_SIZE - 1);                                     \
-                const gray_taps_t down = gray_taps(src + base + below * GRAY_VECS_PER_ROW, strip);  \
-                const gray_window_t win = {up.w,  up.c,  up.e,  mid.w, mid.c,                      \
-                                           mid.e, down.w, down.c, down.e};                         \
-                dst[base + y * GRAY_VECS_PER_ROW + strip] = PE(win, imm);                           \
-                up = mid;                                                                           \
-                mid = down;                                                                         \
-            }                                                                                       \
-        }                                                                                           \
+        GRAY_WINDOW_SWEEP(gray_taps, src + base, dst + base, PE, imm);                              \
     }
 
 #endif /* FOVEACL_GRAY_WINDOW3X3_H */
