@@ -19,7 +19,11 @@ Modes:
     flags: the faithful, traceable mimic, with a measured time per instruction;
 ``batched``
     the same launches queued back to back; the host waits only where control flow needs a flag
-    (a loop's ``until``, a ``skip_black``) and at the end.
+    (a loop's ``until``, a ``skip_black``) and at the end;
+``fused``
+    the whole program in one launch: ``kernels/softcore/fused.cl`` interprets the instruction
+    words on the device, one work-group per fovea, its slots in ``__local`` memory and its
+    loops on its own change flags.  Needs 292 KiB of local memory per work-group (CPU devices).
 
 Every binary result's white / black / change flags are computed on the device; the report holds,
 per binary slot and fovea, the flags of the last instruction that wrote it.  The modelled FPGA
@@ -34,18 +38,50 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import pyopencl as cl
 
 from host import binary, gray
 from host.batch import BinaryBatch, GrayBatch
 from host.device import DeviceContext, device_seconds
 from host.fpga_model import FpgaModel
-from host.isa import MAX_LOOP_ITERATIONS, OPCODES, Instruction, loops
+from host.isa import MAX_LOOP_ITERATIONS, OPCODES, Instruction, encode, loops
+from host.launch import launch
 from host.status import Flags
 
-MODES = ("step", "batched")
-"""Execution modes; ``fused`` (one device-side interpreter launch per batch) is not built yet."""
+MODES = ("step", "batched", "fused")
+"""Execution modes, all bit-identical in every slot and flag."""
+
+FUSED_KERNEL = ("softcore/fused.cl", "softcore_fused")
+FUSED_GRAY_SLOTS, FUSED_BINARY_SLOTS, FUSED_MAX_LOOP_DEPTH = 4, 16, 8
+FUSED_LOCAL_BYTES = (
+    FUSED_GRAY_SLOTS * GrayBatch.fovea_bytes + FUSED_BINARY_SLOTS * BinaryBatch.fovea_bytes + 4096
+)
+"""Local memory the fused interpreter holds per fovea: its slots and two reconstruction rows."""
 
 Launcher = Callable[[list, object, float, np.ndarray], object]
+
+
+def _slot_masks(program: list[Instruction]) -> tuple[int, int]:
+    """Bit masks (gray slots bits 0..3, binary slots 4..19) of the slots the fused interpreter
+    must load (read before written; and every binary target, whose change flag compares with its
+    previous content) and of the slots it writes."""
+    live_in = written = 0
+    for instruction in program:
+        for name in instruction.source_slots():
+            bit = _slot_bit(name)
+            if not written & bit:
+                live_in |= bit
+        target = instruction.target_slot()
+        if target:
+            written |= _slot_bit(target)
+            if target.startswith("b"):
+                live_in |= _slot_bit(target)
+    return live_in, written
+
+
+def _slot_bit(name: str) -> int:
+    index = int(name[1:])
+    return 1 << (index if name[0] == "g" else FUSED_GRAY_SLOTS + index)
 
 
 def _gray(op: Callable[..., object]) -> Launcher:
@@ -248,6 +284,8 @@ class SoftCore:
             raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
         program = list(program)
         loop_starts = self.check(program)
+        if mode == "fused":
+            return self._run_fused(program)
         report = RunReport(mode)
         running = np.ones(self.count, bool)
         skipped = np.zeros(self.count, bool)
@@ -301,6 +339,94 @@ class SoftCore:
                 [(name, event) for name, event in launches if name.startswith(unit)]
             )
         return report
+
+    def _run_fused(self, program: list[Instruction]) -> RunReport:
+        """Run the whole program in one launch of the device-side interpreter."""
+        self._check_fused(program)
+        device, count = self.device, self.count
+        words = np.array(encode(program), np.uint64)
+        live_in, written = _slot_masks(program)
+        mf = cl.mem_flags
+        words_buffer = cl.Buffer(device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=words)
+        flags = cl.Buffer(device.context, mf.READ_WRITE, 4 * FUSED_BINARY_SLOTS * count)
+        runs = cl.Buffer(device.context, mf.READ_WRITE, 4 * len(program) * count)
+        outcome = cl.Buffer(device.context, mf.READ_WRITE, 4 * count)
+        gray_slots = [s.buffer for s in self.gray_slots]
+        binary_slots = [s.buffer for s in self.binary_slots]
+        gray_slots += gray_slots[:1] * (FUSED_GRAY_SLOTS - len(gray_slots))  # never touched
+        binary_slots += binary_slots[:1] * (FUSED_BINARY_SLOTS - len(binary_slots))
+        start = time.perf_counter()
+        with device.record_launches() as launches:
+            launch(
+                device,
+                FUSED_KERNEL,
+                count,
+                words_buffer,
+                len(program),
+                self.max_loop_iterations,
+                live_in,
+                written,
+                count,
+                *gray_slots,
+                *binary_slots,
+                flags,
+                runs,
+                outcome,
+            )
+            words_out = np.empty((FUSED_BINARY_SLOTS, count), np.uint32)
+            runs_out = np.empty((count, len(program)), np.uint32)
+            outcome_out = np.empty(count, np.uint32)
+            for host, buffer in ((words_out, flags), (runs_out, runs), (outcome_out, outcome)):
+                cl.enqueue_copy(device.queue, host, buffer)
+            device.finish()
+        report = RunReport("fused", wall_seconds=time.perf_counter() - start)
+        report.kernel_seconds["fused"] = device_seconds(launches)
+        not_settled = np.flatnonzero(outcome_out == 2)
+        if len(not_settled):
+            raise NonTerminatingProgramError(
+                f"foveas {not_settled.tolist()}: a loop still changes after "
+                f"{self.max_loop_iterations} passes"
+            )
+        report.skipped = outcome_out == 1
+        for index, instruction in enumerate(program):
+            if instruction.op.unit == "control":  # decided by the soft core, not a unit's op
+                continue
+            slot = instruction.target_slot()
+            if slot.startswith("b"):
+                report.flags[slot] = Flags.from_words(words_out[int(slot[1:])])
+            foveas = int(runs_out[:, index].sum())
+            issues = int(runs_out[:, index].max())
+            unit = instruction.op.unit
+            per_op = {"gray": self.model.gray_op_seconds, "binary": self.model.binary_op_seconds}
+            fpga_ns = (foveas * per_op[unit] + issues * self.model.issue_seconds) * 1e9
+            report.steps.append(Executed(index, instruction, foveas, fpga_ns))
+        return report
+
+    def _check_fused(self, program: list[Instruction]) -> None:
+        if self.model.gray_slots > FUSED_GRAY_SLOTS or self.model.binary_slots > FUSED_BINARY_SLOTS:
+            raise ValueError(
+                f"mode fused: built for at most {FUSED_GRAY_SLOTS} gray and {FUSED_BINARY_SLOTS} "
+                "binary slots; use batched for larger fovea contexts"
+            )
+        local = self.device.device.local_mem_size
+        if local < FUSED_LOCAL_BYTES:
+            raise ValueError(
+                f"mode fused: needs {FUSED_LOCAL_BYTES // 1024} KiB of local memory per fovea, "
+                f"{self.device.name} has {local // 1024} KiB; use batched"
+            )
+        depth = deepest = 0
+        for instruction in program:
+            depth += instruction.repeat
+            deepest = max(deepest, depth)
+            depth -= instruction.until_no_change
+        if deepest > FUSED_MAX_LOOP_DEPTH:
+            raise ValueError(
+                f"mode fused: loops nest {deepest} deep, the interpreter holds "
+                f"{FUSED_MAX_LOOP_DEPTH}"
+            )
+        limit = self.device.device.max_constant_buffer_size // 8
+        if len(program) > limit:
+            raise ValueError(f"mode fused: {len(program)} instructions exceed {limit} words")
 
     def _issue(
         self,

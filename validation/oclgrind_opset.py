@@ -12,6 +12,34 @@ import sys
 import numpy as np
 
 from host import BinaryBatch, GrayBatch, binary, default_device, gray, reference
+from host.isa import assemble
+from host.scheduler import SoftCore
+
+FUSED = assemble("""
+gray.local_average g0 -> g1
+gray.sub g1, g0 -> g2
+gray.threshold g2 -> b0 = 6
+gray.edge g0 -> g3 = 45
+binary.remove_single_pixels b0 -> b1
+control.skip_black b1
+repeat
+binary.dilate b1 -> b2
+binary.and b2, b0 -> b1 until !change
+binary.reconstruct b1, b0 -> b3
+binary.xor b3, b1 -> b4
+""")
+
+
+def fused(x: np.ndarray) -> BinaryBatch:
+    core = SoftCore(x)
+    core.run(FUSED, "fused")
+    return core.slot("b4")
+
+
+def fused_reference(x: np.ndarray) -> np.ndarray:
+    core = SoftCore(x)
+    core.run(FUSED, "batched")
+    return core.slot("b4").to_numpy()
 
 
 def main() -> int:
@@ -58,6 +86,7 @@ def main() -> int:
         "xor": (lambda: binary.logic_xor(p, q), lambda: a ^ b),
         "not": (lambda: binary.logic_not(p), lambda: ~a),
         "pack/unpack": (lambda: binary.pack(a), lambda: a),
+        "fused program": (lambda: fused(x), lambda: fused_reference(x)),
         "active foveas": (
             lambda: binary.erode(p, out=BinaryBatch.from_numpy(b), active=[1], flags=True)[0],
             lambda: np.stack([b[0], reference.erode(a)[1]]),

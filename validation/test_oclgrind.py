@@ -33,7 +33,8 @@ queue.finish()
 def run_under_oclgrind(tmp_path: Path, *command: str) -> tuple[subprocess.CompletedProcess, str]:
     oclgrind = require_tool("oclgrind")
     log = tmp_path / "oclgrind.log"
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    # the fused interpreter holds a 292 KiB fovea context in local memory; Oclgrind's default is 32
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "OCLGRIND_LOCAL_MEM_SIZE": str(1 << 20)}
     env.pop("PYOPENCL_CTX", None)
     done = subprocess.run(
         [oclgrind, "--data-races", "--uninitialized", "--log", str(log), *command],

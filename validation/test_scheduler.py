@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from host import reference
+from host import reference, scheduler
 from host.fpga_model import FpgaModel, Stream, frame_budget
 from host.isa import Instruction, assemble, load_program
 from host.samples import sample_foveas
@@ -29,6 +29,14 @@ repeat
 binary.dilate b1 -> b2
 binary.and b2, b0 -> b1 until !change
 """)
+
+
+def runs_per_instruction(report) -> dict[int, int]:
+    """Fovea-runs of each instruction (step and batched list every pass, fused sums them)."""
+    runs: dict[int, int] = {}
+    for step in report.steps:
+        runs[step.index] = runs.get(step.index, 0) + step.foveas
+    return runs
 
 
 def state(core: SoftCore) -> dict[str, np.ndarray]:
@@ -71,10 +79,11 @@ def test_every_mode_gives_the_same_bits_and_flags(program):
                     getattr(other_report.flags[slot], name), getattr(flags, name)
                 )
         np.testing.assert_array_equal(other_report.skipped, first_report.skipped)
-        assert [s.foveas for s in other_report.steps] == [s.foveas for s in first_report.steps]
+        assert runs_per_instruction(other_report) == runs_per_instruction(first_report)
 
 
-def test_loops_run_per_fovea_until_their_change_flag_clears():
+@pytest.mark.parametrize("mode", MODES)
+def test_loops_run_per_fovea_until_their_change_flag_clears(mode):
     x = np.zeros((3, 128, 128), np.float32)
     x[0, 10:20, 10:100] = 200  # a long bar: many passes
     x[0, 15, 11] = 255
@@ -82,17 +91,18 @@ def test_loops_run_per_fovea_until_their_change_flag_clears():
     x[1, 51, 51] = 255
     x[2] = 200  # no seed: skipped before the loop
     core = SoftCore(x)
-    report = core.run(GEODESIC, "batched")
+    report = core.run(GEODESIC, mode)
     mask, seeds = x > 100, x > 250
     np.testing.assert_array_equal(core.slot("b1").to_numpy()[:2],
                                   reference.reconstruct(seeds, mask)[:2])  # fmt: skip
     np.testing.assert_array_equal(report.skipped, [False, False, True])
     assert not core.slot("b1").to_numpy()[2].any()  # the skipped fovea's slot was never written
-    per_pass = [s.foveas for s in report.steps if s.instruction.opcode == "binary.dilate"]
-    assert per_pass[0] == 2 and per_pass[-1] == 1 and len(per_pass) > 80  # the bar outlasts
+    dilate_runs = runs_per_instruction(report)[3]
+    assert dilate_runs > 80 + 2  # the bar needs many more passes than the blob
 
 
-def test_a_loop_that_never_settles_is_reported():
+@pytest.mark.parametrize("mode", MODES)
+def test_a_loop_that_never_settles_is_reported(mode):
     never = assemble("""
     repeat
     binary.not b1 -> b2
@@ -100,8 +110,8 @@ def test_a_loop_that_never_settles_is_reported():
     binary.not b3 -> b1 until !change
     """)
     core = SoftCore(np.zeros((2, 128, 128), np.float32), max_loop_iterations=20)
-    with pytest.raises(NonTerminatingProgramError, match=r"foveas \[0, 1\] still change after 20"):
-        core.run(never, "batched")
+    with pytest.raises(NonTerminatingProgramError, match=r"foveas \[0, 1\].* after 20"):
+        core.run(never, mode)
 
 
 @pytest.mark.parametrize(
@@ -124,7 +134,7 @@ def test_bad_programs_are_rejected_before_they_run(instruction, match):
 
 def test_unknown_mode_and_empty_program():
     core = SoftCore(np.zeros((1, 128, 128), np.float32))
-    with pytest.raises(ValueError, match=r"mode: expected one of step, batched"):
+    with pytest.raises(ValueError, match=r"mode: expected one of step, batched, fused"):
         core.run(DETECT, "turbo")
     with pytest.raises(ValueError, match=r"program: no instructions"):
         core.run([])
@@ -153,3 +163,22 @@ def test_modelled_time_counts_foveas_and_units():
     assert report.kernel_seconds["gray"] > 0 and report.kernel_seconds["binary"] > 0
     budget = frame_budget(model, Stream.parse("3x1920x1080@16.6"), 4, 50)
     assert budget.foveas_per_frame == pytest.approx(45, abs=1)
+
+
+def test_fused_mode_needs_local_memory_for_a_fovea_context(monkeypatch):
+    core = SoftCore(np.zeros((1, 128, 128), np.float32))
+    assert scheduler.FUSED_LOCAL_BYTES == 292 * 1024
+    monkeypatch.setattr(scheduler, "FUSED_LOCAL_BYTES", 1 << 40)  # more than any device has
+    with pytest.raises(
+        ValueError, match=r"mode fused: needs 1073741824 KiB of local memory.*; use"
+    ):
+        core.run(DETECT, "fused")
+
+
+def test_fused_mode_limits():
+    wide = SoftCore(np.zeros((1, 128, 128), np.float32), model=FpgaModel(binary_slots=20))
+    with pytest.raises(ValueError, match=r"mode fused: built for at most 4 gray and 16 binary"):
+        wide.run(DETECT, "fused")
+    nested = "repeat\nbinary.not b0 -> b1\n" * 9 + "binary.not b1 -> b2 until !change\n" * 9
+    with pytest.raises(ValueError, match=r"loops nest 9 deep"):
+        SoftCore(np.zeros((1, 128, 128), np.float32)).run(assemble(nested), "fused")
