@@ -3,6 +3,9 @@
 Sub-commands:
   devices   list every OpenCL platform and device
   ops       check every op against OpenCV on sample foveas and time it beside OpenCV and the FPGA
+  budget    a stream's frame budget for a fovea program: the FPGA model beside this device
+  run       run a fovea program on saved foveas and store every slot and flag
+  trace     a Chrome / Perfetto trace of a program over several frames, model beside device
 """
 
 from __future__ import annotations
@@ -53,6 +56,89 @@ def _ops(args: argparse.Namespace) -> int:
     return 0
 
 
+def _budget(args: argparse.Namespace) -> int:
+    from host.budget import format_budget, measure_budget
+    from host.fpga_model import Stream
+    from host.isa import load_program
+
+    budget = measure_budget(
+        Stream.parse(args.stream),
+        load_program(args.program),
+        device=open_device(args.device),
+        foveas=args.foveas,
+        mode=args.mode,
+    )
+    print(json.dumps(budget.as_dict(), indent=2) if args.json else format_budget(budget))
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from host.isa import load_program
+    from host.scheduler import SoftCore
+
+    program = load_program(args.program)
+    try:
+        foveas = np.load(args.foveas, allow_pickle=False)
+    except (OSError, ValueError) as error:
+        raise ValueError(
+            f"--foveas: cannot read {args.foveas!r} as a .npy array: {error}"
+        ) from None
+    core = SoftCore(foveas, device=open_device(args.device))
+    report = core.run(program, args.mode)
+    arrays = {f"g{i}": slot.to_numpy() for i, slot in enumerate(core.gray_slots)}
+    arrays |= {f"b{i}": slot.to_numpy() for i, slot in enumerate(core.binary_slots)}
+    for slot, flags in report.flags.items():
+        for name in ("white", "black", "change"):
+            arrays[f"flags_{slot}_{name}"] = getattr(flags, name)
+    arrays["skipped"] = report.skipped
+    _write_atomically(args.out, lambda handle: np.savez_compressed(handle, **arrays))
+    print(
+        f"ran {len(program)} instructions on {core.count} foveas ({args.mode}): "
+        f"{report.ops('gray')} gray and {report.ops('binary')} binary fovea-ops, "
+        f"{int(report.skipped.sum())} foveas skipped; wrote {args.out}"
+    )
+    return 0
+
+
+def _trace(args: argparse.Namespace) -> int:
+    from host.budget import FrameScheduler
+    from host.fpga_model import Stream
+    from host.isa import load_program
+    from host.samples import sample_foveas
+    from host.trace import trace
+
+    scheduler = FrameScheduler(
+        Stream.parse(args.stream), load_program(args.program), mode="step",
+        device=open_device(args.device),
+    )  # fmt: skip
+    frames = [sample_foveas(args.foveas, seed=frame).gray for frame in range(args.frames)]
+    document = trace(scheduler, frames)
+    _write_atomically(args.out, lambda handle: handle.write(json.dumps(document).encode()))
+    print(
+        f"traced {args.frames} frames of {args.foveas} foveas ({len(document['traceEvents'])} "
+        f"events, {scheduler.overruns} overruns); open {args.out} in ui.perfetto.dev"
+    )
+    return 0
+
+
+def _write_atomically(path: str, write) -> None:
+    """Write a file whole or not at all: into a temporary file beside it, then rename."""
+    import os
+    import tempfile
+
+    folder = os.path.dirname(os.path.abspath(path))
+    descriptor, temporary = tempfile.mkstemp(dir=folder, suffix=".partial")
+    try:
+        with os.fdopen(descriptor, "wb") as handle:
+            write(handle)
+        os.replace(temporary, path)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -82,6 +168,35 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ops.add_argument("--json", action="store_true", help="print JSON")
     ops.set_defaults(handler=_ops)
+
+    modes = ("step", "batched", "fused")
+    budget = commands.add_parser(
+        "budget", help="frame budget of a program on a stream: FPGA model beside the device"
+    )
+    budget.add_argument("--stream", required=True, help="e.g. 3x1920x1080@16.6 or 4650x1280@20")
+    budget.add_argument("--program", required=True, help="program file or built-in name (paper)")
+    budget.add_argument("--device", metavar="SPEC")
+    budget.add_argument("--foveas", type=_positive_int, default=256, help="sample foveas to run")
+    budget.add_argument("--mode", choices=modes, default="fused", help="mode for foveas/frame")
+    budget.add_argument("--json", action="store_true", help="print JSON")
+    budget.set_defaults(handler=_budget)
+
+    run = commands.add_parser("run", help="run a program on saved foveas")
+    run.add_argument("program", help="program file or built-in name")
+    run.add_argument("--foveas", required=True, help=".npy file of (N, 128, 128) foveas")
+    run.add_argument("--out", required=True, help=".npz file for every slot and flag")
+    run.add_argument("--mode", choices=modes, default="fused")
+    run.add_argument("--device", metavar="SPEC")
+    run.set_defaults(handler=_run)
+
+    trace = commands.add_parser("trace", help="Chrome/Perfetto trace of a program over frames")
+    trace.add_argument("program", help="program file or built-in name")
+    trace.add_argument("--frames", type=_positive_int, default=3)
+    trace.add_argument("--foveas", type=_positive_int, default=16, help="foveas per frame")
+    trace.add_argument("--stream", default="3x1920x1080@16.6")
+    trace.add_argument("--out", required=True, help="trace JSON file")
+    trace.add_argument("--device", metavar="SPEC")
+    trace.set_defaults(handler=_trace)
     return parser
 
 
@@ -90,7 +205,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except FoveaclError as error:
+    except (FoveaclError, ValueError) as error:
         print(f"foveacl: error: {error}", file=sys.stderr)
         return 2
 

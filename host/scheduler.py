@@ -126,13 +126,15 @@ class NonTerminatingProgramError(RuntimeError):
 
 @dataclass
 class Executed:
-    """One issued instruction: on how many foveas, its modelled and (step mode) measured time."""
+    """One issued instruction: on how many foveas, its modelled time and, in step mode, when it
+    started (from the start of the run) and how long it took until its interrupt, in ns."""
 
     index: int
     instruction: Instruction
     foveas: int
     fpga_ns: float
     measured_ns: float | None = None
+    started_ns: float | None = None
     flags: Flags | None = None
 
 
@@ -292,7 +294,7 @@ class SoftCore:
         loop_stack: list[tuple[int, np.ndarray]] = []
         iterations: dict[int, int] = {}
         pending: list[tuple[Executed, object, np.ndarray]] = []  # flags not read yet
-        start = time.perf_counter()
+        start = self._run_started = time.perf_counter()
         with self.device.record_launches() as launches:
             index = 0
             while index < len(program):
@@ -450,6 +452,7 @@ class SoftCore:
         if mode == "step":
             self.device.finish()  # the completion interrupt
             executed.measured_ns = (time.perf_counter() - began) * 1e9
+            executed.started_ns = (began - self._run_started) * 1e9
         return executed, result
 
     def _read_pending(self, pending: list, report: RunReport) -> None:
