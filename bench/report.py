@@ -20,7 +20,7 @@ import pyopencl as cl
 
 from host import default_device
 from host.catalogue import OPS
-from host.fpga_model import FpgaModel
+from host.fpga_model import FpgaModel, Stream, frame_budget
 from host.samples import sample_foveas
 
 COMMAND = "make bench"
@@ -44,6 +44,68 @@ FLOOR_AIM = 0.70
 Table = dict[str, dict[int, float]]
 
 
+def load_softcore(path: Path) -> tuple[dict[tuple[str, int], tuple[float, float]], dict]:
+    """((mode, batch) -> (wall s, kernel s)) of the paper program, and (unit -> s per fused op)."""
+    runs, op_cost = {}, {}
+    for entry in json.loads(path.read_text())["benchmarks"]:
+        info = entry["extra_info"]
+        if info["kind"] == "softcore":
+            runs[info["mode"], info["batch"]] = (entry["stats"]["min"], info["kernel_seconds_min"])
+        elif info["kind"] == "fused-op":
+            op_cost[info["unit"]] = info["seconds_per_fovea_op"]
+    return runs, op_cost
+
+
+def render_softcore(runs: dict, op_cost: dict) -> list[str]:
+    """The soft-core section: modes, foveas per frame beside the model, fused op costs."""
+    if not runs:
+        return []
+    model, stream = FpgaModel(), Stream.parse("3x1920x1080@16.6")
+    frame = stream.frame_seconds
+    fpga_foveas = frame_budget(model, stream, 4, 50).foveas_per_frame
+    lines = [
+        "",
+        "## Soft core: the paper program (4 gray + 50 binary ops a fovea)",
+        "",
+        "Foveas per frame for three 16.6 Hz HD streams (20.1 ms) from the kernel time of the fovea "
+        f"units; the FPGA model gives {fpga_foveas}. Best of 5 runs.",
+        "",
+        "| mode | foveas | wall ms | kernel ms | kernel us per fovea | foveas per frame | "
+        "vs FPGA |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for (mode, batch), (wall, kernel) in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        per_frame = frame / (kernel / batch)
+        lines.append(
+            f"| {mode} | {batch} | {wall * 1e3:,.2f} | {kernel * 1e3:,.2f} | "
+            f"{kernel / batch * 1e6:,.1f} | {per_frame:,.0f} | {per_frame / fpga_foveas:.1f}x |"
+        )
+    lines += ["", "Targets:", ""]
+    batches = sorted({batch for _mode, batch in runs})
+    for batch in batches:
+        if ("fused", batch) in runs:
+            per_frame = frame / (runs["fused", batch][1] / batch)
+            lines.append(
+                f"- fused, {batch} foveas: {per_frame:,.0f} foveas per frame, target >= 450 "
+                f"(10x the FPGA): **{_verdict(per_frame, 450, at_least=True)}**"
+            )
+    if ("fused", 45) in runs and ("step", 45) in runs:
+        speedup = runs["step", 45][0] / runs["fused", 45][0]
+        lines.append(
+            f"- fused over step on 45 foveas (wall time): {speedup:.1f}x, target >= 20x: "
+            f"**{_verdict(speedup, 20, at_least=True)}**"
+        )
+    for unit, target in (("binary", 50e-9), ("gray", 5e-6)):
+        if unit in op_cost:
+            cost = op_cost[unit]
+            lines.append(
+                f"- one {unit} op inside a fused program: {cost * 1e9:,.0f} ns per fovea "
+                f"(the difference of two programs), target <= {target * 1e9:,.0f} ns: "
+                f"**{_verdict(cost, target)}**"
+            )
+    return lines
+
+
 def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], dict]:
     """Wall and kernel ns per fovea-op, OpenCV ns per call, floor ns per fovea, machine info."""
     data = json.loads(path.read_text())
@@ -54,6 +116,8 @@ def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], 
     for entry in data["benchmarks"]:
         info = entry["extra_info"]
         per_fovea = 1e9 / (info["launches"] * info["batch"])
+        if info["kind"] not in ("foveacl", "opencv", "floor"):
+            continue
         if info["kind"] == "foveacl":
             wall[info["op"]][info["batch"]] = entry["stats"]["min"] * per_fovea
             if "kernel_seconds_min" in info:
@@ -65,8 +129,9 @@ def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], 
     return wall, kernel, opencv, floor, data.get("machine_info", {})
 
 
-def _verdict(value: float, target: float) -> str:
-    return "met" if value <= target else "MISSED"
+def _verdict(value: float, target: float, at_least: bool = False) -> str:
+    """ "met" when value is at most (or, with at_least, at least) the target."""
+    return "met" if (value >= target if at_least else value <= target) else "MISSED"
 
 
 def _cells(row: dict[int, float], batches: list[int]) -> str:
@@ -198,7 +263,9 @@ def main(argv: list[str]) -> int:
     if not wall:
         print(f"{argv[1]}: no foveacl benchmarks in the file", file=sys.stderr)
         return 1
-    Path(argv[2]).write_text(render(wall, kernel, opencv, floor, machine))
+    runs, op_cost = load_softcore(Path(argv[1]))
+    text = render(wall, kernel, opencv, floor, machine)
+    Path(argv[2]).write_text(text + "\n".join(render_softcore(runs, op_cost)) + "\n")
     print(f"wrote {argv[2]}")
     return 0
 
