@@ -63,6 +63,16 @@ class DeviceContext:
         """A one-word buffer for the flags argument of kernels built without status lines."""
         return cl.Buffer(self.context, cl.mem_flags.READ_WRITE, 4)
 
+    def with_queue(self) -> DeviceContext:
+        """Another in-order queue on the same context, sharing the built kernels: a fovea unit of
+        its own (the paper's units run in separate clock domains)."""
+        queue = cl.CommandQueue(
+            self.context, properties=cl.command_queue_properties.PROFILING_ENABLE
+        )
+        return DeviceContext(
+            self.context, self.device, queue, self.kernels, retain_buffers=self.retain_buffers
+        )
+
     def finish(self) -> None:
         """Wait until every command enqueued on this device has completed."""
         self.queue.finish()

@@ -23,7 +23,8 @@ class Operands:
     Attributes
     ----------
     device : DeviceContext
-        Where the op runs: the batches' device, else ``device=``, else the default device.
+        Where the op runs (its queue): ``device=``, else the batches' device, else the default
+        device.  A ``device=`` that is another queue of the batches' context is allowed.
     count : int
         Foveas per operand.
     batches : dict of str to GrayBatch or BinaryBatch
@@ -98,13 +99,13 @@ def resolve(
 
     if batches:
         batch_device = next(iter(batches.values())).device
-        if any(b.device is not batch_device for b in batches.values()):
+        if any(b.device.context != batch_device.context for b in batches.values()):
             raise ValueError("operands: the batches live on different devices")
-        if device is not None and device is not batch_device:
+        if device is not None and device.context != batch_device.context:
             raise ValueError(
                 f"device: the batches live on {batch_device.name!r}, not on {device.name!r}"
             )
-        device = batch_device
+        device = device or batch_device
     elif device is None:
         device = default_device()
 
@@ -147,7 +148,7 @@ def target(
         return GrayBatch.empty(operands.count, operands.device)
     if not isinstance(out, kind):
         raise ValueError(f"out: expected a {kind.__name__}, got {type(out).__name__}")
-    if out.device is not operands.device:
+    if out.device.context != operands.device.context:
         raise ValueError(
             f"out: lives on {out.device.name!r}, the operands on {operands.device.name!r}"
         )

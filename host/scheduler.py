@@ -33,6 +33,7 @@ soft core's issue time.
 
 from __future__ import annotations
 
+import queue
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -58,9 +59,6 @@ FUSED_LOCAL_BYTES = (
 )
 """Local memory the fused interpreter holds per fovea: its slots and two reconstruction rows."""
 
-Launcher = Callable[[list, object, float, np.ndarray], object]
-
-
 def _slot_masks(program: list[Instruction]) -> tuple[int, int]:
     """Bit masks (gray slots bits 0..3, binary slots 4..19) of the slots the fused interpreter
     must load (read before written; and every binary target, whose change flag compares with its
@@ -84,28 +82,42 @@ def _slot_bit(name: str) -> int:
     return 1 << (index if name[0] == "g" else FUSED_GRAY_SLOTS + index)
 
 
+Launcher = Callable[[list, object, float, np.ndarray, DeviceContext], object]
+"""(sources, target, immediate, active foveas, unit) -> the op's result."""
+
+
 def _gray(op: Callable[..., object]) -> Launcher:
-    return lambda s, t, imm, active: op(*s, out=t, active=active)
+    return lambda s, t, imm, active, unit: op(*s, out=t, active=active, device=unit)
+
+
+def _gray_imm(op: Callable[..., object]) -> Launcher:
+    return lambda s, t, imm, active, unit: op(s[0], imm, out=t, active=active, device=unit)
 
 
 def _binary(op: Callable[..., object], **options: object) -> Launcher:
-    return lambda s, t, imm, active: op(*s, out=t, active=active, flags=True, **options)
+    return lambda s, t, imm, active, unit: op(
+        *s, out=t, active=active, flags=True, device=unit, **options
+    )
 
 
 LAUNCHERS: dict[str, Launcher] = {
     "gray.local_average": _gray(gray.local_average),
-    "gray.diffusion": lambda s, t, imm, a: gray.diffusion(s[0], rate=imm, out=t, active=a),
-    "gray.edge": lambda s, t, imm, a: gray.edge(s[0], int(imm), out=t, active=a),
-    "gray.threshold": lambda s, t, imm, a: gray.threshold(s[0], imm, out=t, active=a, flags=True),
-    "gray.threshold_map": lambda s, t, imm, a: gray.threshold(
-        s[0], s[1], out=t, active=a, flags=True
+    "gray.diffusion": lambda s, t, imm, a, unit: gray.diffusion(
+        s[0], rate=imm, out=t, active=a, device=unit
+    ),
+    "gray.edge": lambda s, t, imm, a, unit: gray.edge(s[0], int(imm), out=t, active=a, device=unit),
+    "gray.threshold": lambda s, t, imm, a, unit: gray.threshold(
+        s[0], imm, out=t, active=a, flags=True, device=unit
+    ),
+    "gray.threshold_map": lambda s, t, imm, a, unit: gray.threshold(
+        s[0], s[1], out=t, active=a, flags=True, device=unit
     ),
     "gray.add": _gray(gray.add),
     "gray.sub": _gray(gray.sub),
     "gray.mul": _gray(gray.mul),
     "gray.abs": _gray(gray.abs),
-    "gray.add_imm": lambda s, t, imm, a: gray.add(s[0], imm, out=t, active=a),
-    "gray.mul_imm": lambda s, t, imm, a: gray.mul(s[0], imm, out=t, active=a),
+    "gray.add_imm": _gray_imm(gray.add),
+    "gray.mul_imm": _gray_imm(gray.mul),
     "binary.erode": _binary(binary.erode),
     "binary.erode_cross": _binary(binary.erode, cross=True),
     "binary.dilate": _binary(binary.dilate),
@@ -117,7 +129,14 @@ LAUNCHERS: dict[str, Launcher] = {
     "binary.xor": _binary(binary.logic_xor),
     "binary.not": _binary(binary.logic_not),
 }
-"""How each processing-element opcode is launched over the active foveas."""
+"""How each processing-element opcode is launched over the active foveas, on its unit's queue."""
+
+UNITS = ("dma", "gray", "binary")
+"""Fovea units with a command queue of their own (the full-frame preprocessor joins with its
+kernels)."""
+
+INTERRUPT_TIMEOUT = 600.0
+"""Seconds the step mode waits for an instruction's completion interrupt before giving up."""
 
 
 class NonTerminatingProgramError(RuntimeError):
@@ -155,6 +174,9 @@ class RunReport:
         Host time of the whole run.
     kernel_seconds : dict of str to float
         Device (kernel) time per unit, from profiling events.
+    interrupts : list of (int, float)
+        The completion interrupts the units raised: (index into ``steps``, seconds from the start
+        of the run).
     """
 
     mode: str
@@ -163,6 +185,7 @@ class RunReport:
     skipped: np.ndarray | None = None
     wall_seconds: float = 0.0
     kernel_seconds: dict[str, float] = field(default_factory=dict)
+    interrupts: list[tuple[int, float]] = field(default_factory=list)
 
     def fpga_seconds(self, unit: str | None = None) -> float:
         """Modelled FPGA time of the run, of one unit or of all."""
@@ -211,6 +234,7 @@ class SoftCore:
         self.model = model or FpgaModel()
         self.max_loop_iterations = max_loop_iterations
         first = foveas if isinstance(foveas, GrayBatch) else GrayBatch.from_numpy(foveas, device)
+        self.units = {name: first.device.with_queue() for name in UNITS}
         self.device = first.device
         self.count = first.count
         context_bytes = (
@@ -229,6 +253,7 @@ class SoftCore:
         self.binary_slots = [
             BinaryBatch.zeros(self.count, self.device) for _ in range(self.model.binary_slots)
         ]
+        self.device.finish()  # the slots are cleared before any unit's queue touches them
 
     def slot(self, name: str) -> GrayBatch | BinaryBatch:
         """The batch behind a slot name such as ``"g0"`` or ``"b15"``."""
@@ -294,8 +319,10 @@ class SoftCore:
         loop_stack: list[tuple[int, np.ndarray]] = []
         iterations: dict[int, int] = {}
         pending: list[tuple[Executed, object, np.ndarray]] = []  # flags not read yet
+        self._launches, self._writers, self._readers, self._arrived = [], {}, {}, []
+        self._interrupts: queue.SimpleQueue = queue.SimpleQueue()
         start = self._run_started = time.perf_counter()
-        with self.device.record_launches() as launches:
+        try:
             index = 0
             while index < len(program):
                 instruction = program[index]
@@ -333,12 +360,15 @@ class SoftCore:
                     self._read_pending(pending, report)
                 index += 1
             self._read_pending(pending, report)
-            self.device.finish()
+        finally:
+            for unit in self.units.values():
+                unit.finish()
         report.wall_seconds = time.perf_counter() - start
         report.skipped = skipped
+        report.interrupts = self._collect_interrupts(report)
         for unit in ("gray", "binary"):
             report.kernel_seconds[unit] = device_seconds(
-                [(name, event) for name, event in launches if name.startswith(unit)]
+                [(name, event) for name, event in self._launches if name.startswith(unit)]
             )
         return report
 
@@ -438,22 +468,84 @@ class SoftCore:
         mode: str,
         report: RunReport,
     ) -> tuple[Executed, object]:
-        """Launch one instruction over the running foveas and account its modelled time."""
+        """Launch one instruction on its unit's queue over the running foveas.
+
+        The unit's queue first waits (an OpenCL barrier) for the commands of other units that
+        wrote its sources or use its target; the launch's completion event raises the interrupt
+        (an event callback) that the step mode waits for.
+        """
         model = self.model
+        unit_name = instruction.op.unit
+        unit = self.units[unit_name]
         unit_seconds = {"gray": model.gray_op_seconds, "binary": model.binary_op_seconds}
         foveas = int(running.sum())
-        fpga_ns = (foveas * unit_seconds[instruction.op.unit] + model.issue_seconds) * 1e9
+        fpga_ns = (foveas * unit_seconds[unit_name] + model.issue_seconds) * 1e9
         executed = Executed(index, instruction, foveas, fpga_ns)
         report.steps.append(executed)
         sources = [self.slot(name) for name in instruction.source_slots()]
         target = self.slot(instruction.target_slot())
+        hazards = self._hazards(instruction, unit_name)
         began = time.perf_counter()
-        result = LAUNCHERS[instruction.opcode](sources, target, instruction.immediate, running)
-        if mode == "step":
-            self.device.finish()  # the completion interrupt
-            executed.measured_ns = (time.perf_counter() - began) * 1e9
-            executed.started_ns = (began - self._run_started) * 1e9
+        if hazards:
+            cl.enqueue_barrier(unit.queue, wait_for=hazards)
+        with unit.record_launches() as launches:
+            result = LAUNCHERS[instruction.opcode](
+                sources, target, instruction.immediate, running, unit
+            )
+        self._launches += launches
+        if launches:
+            event = launches[-1][1]
+            for name in instruction.source_slots():
+                self._readers.setdefault(name, []).append((unit_name, event))
+            self._writers[instruction.target_slot()] = (unit_name, event)
+            self._readers[instruction.target_slot()] = []
+            issue = len(report.steps) - 1
+            event.set_callback(
+                cl.command_execution_status.COMPLETE,
+                lambda _status, i=issue: self._interrupts.put((i, time.perf_counter())),
+            )
+            if mode == "step":
+                self._wait_for_interrupt(issue, instruction)
+                executed.measured_ns = (time.perf_counter() - began) * 1e9
+                executed.started_ns = (began - self._run_started) * 1e9
         return executed, result
+
+    def _hazards(self, instruction: Instruction, unit_name: str) -> list[cl.Event]:
+        """Events of other units' commands this instruction must wait for: the writers of its
+        sources (read after write) and the writer and readers of its target."""
+        target = instruction.target_slot()
+        others = [self._writers.get(name) for name in (*instruction.source_slots(), target)]
+        others += self._readers.get(target, [])
+        return [
+            event for entry in others if entry for owner, event in [entry] if owner != unit_name
+        ]
+
+    def _wait_for_interrupt(self, issue: int, instruction: Instruction) -> None:
+        """Block until the completion interrupt of issue number ``issue`` arrives."""
+        while True:
+            try:
+                done, when = self._interrupts.get(timeout=INTERRUPT_TIMEOUT)
+            except queue.Empty:
+                raise RuntimeError(
+                    f"{instruction.where()}: no completion interrupt after "
+                    f"{INTERRUPT_TIMEOUT:.0f} s; the device stopped responding"
+                ) from None
+            self._arrived.append((done, when))
+            if done == issue:
+                return
+
+    def _collect_interrupts(self, report: RunReport) -> list[tuple[int, float]]:
+        """Every completion interrupt of the run, (issue number, seconds from the run's start)."""
+        expected = sum(1 for step in report.steps if step.foveas)
+        arrived = self._arrived
+        deadline = time.perf_counter() + 5.0
+        while len(arrived) < expected and time.perf_counter() < deadline:
+            try:
+                arrived.append(self._interrupts.get(timeout=0.05))
+            except queue.Empty:
+                continue
+        self._arrived = []
+        return sorted((issue, when - self._run_started) for issue, when in arrived)
 
     def _read_pending(self, pending: list, report: RunReport) -> None:
         """Read the flags of issued binary results and merge them, in issue order, into the

@@ -182,3 +182,31 @@ def test_fused_mode_limits():
     nested = "repeat\nbinary.not b0 -> b1\n" * 9 + "binary.not b1 -> b2 until !change\n" * 9
     with pytest.raises(ValueError, match=r"loops nest 9 deep"):
         SoftCore(np.zeros((1, 128, 128), np.float32)).run(assemble(nested), "fused")
+
+
+def test_units_have_their_own_queues_and_raise_interrupts():
+    core = SoftCore(sample_foveas(4).gray)
+    queues = {id(unit.queue) for unit in core.units.values()}
+    assert len(queues) == len(core.units) == 3 and id(core.device.queue) not in queues
+    report = core.run(DETECT, "step")
+    issued = [i for i, step in enumerate(report.steps) if step.foveas]
+    assert [issue for issue, _when in report.interrupts] == issued
+    times = [when for _issue, when in report.interrupts]
+    assert times == sorted(times) and all(t > 0 for t in times)
+    batched = core.run(DETECT, "batched")
+    assert len(batched.interrupts) == len(issued)
+
+
+def test_units_wait_for_each_other_on_shared_slots():
+    """Write-after-read across queues: the gray unit rewrites b0 while the binary unit reads it."""
+    program = assemble("""
+    gray.threshold g0 -> b0 = 100
+    binary.reconstruct b0, b0 -> b1
+    gray.threshold g0 -> b0 = 200
+    binary.and b1, b0 -> b2
+    """)
+    x = sample_foveas(64, seed=5).gray
+    core = SoftCore(x)
+    core.run(program, "batched")
+    np.testing.assert_array_equal(core.slot("b1").to_numpy(), x > 100)
+    np.testing.assert_array_equal(core.slot("b2").to_numpy(), (x > 100) & (x > 200))
