@@ -43,7 +43,7 @@ import pyopencl as cl
 
 from host import binary, gray
 from host.batch import BinaryBatch, GrayBatch
-from host.device import DeviceContext, device_seconds
+from host.device import DeviceContext, default_device, device_seconds
 from host.fpga_model import FpgaModel
 from host.isa import MAX_LOOP_ITERATIONS, OPCODES, Instruction, encode, loops
 from host.launch import launch
@@ -58,6 +58,7 @@ FUSED_LOCAL_BYTES = (
     FUSED_GRAY_SLOTS * GrayBatch.fovea_bytes + FUSED_BINARY_SLOTS * BinaryBatch.fovea_bytes + 4096
 )
 """Local memory the fused interpreter holds per fovea: its slots and two reconstruction rows."""
+
 
 def _slot_masks(program: list[Instruction]) -> tuple[int, int]:
     """Bit masks (gray slots bits 0..3, binary slots 4..19) of the slots the fused interpreter
@@ -131,9 +132,10 @@ LAUNCHERS: dict[str, Launcher] = {
 }
 """How each processing-element opcode is launched over the active foveas, on its unit's queue."""
 
-UNITS = ("dma", "gray", "binary")
-"""Fovea units with a command queue of their own (the full-frame preprocessor joins with its
-kernels)."""
+UNITS = ("preprocessor", "dma", "gray", "binary")
+"""The units of the paper's FPGA, each with an in-order command queue of its own (their clock
+domains).  The DMA unit loads the foveas into slot g0; the full-frame preprocessor's queue waits
+for its kernels (issue 4)."""
 
 INTERRUPT_TIMEOUT = 600.0
 """Seconds the step mode waits for an instruction's completion interrupt before giving up."""
@@ -233,9 +235,14 @@ class SoftCore:
     ) -> None:
         self.model = model or FpgaModel()
         self.max_loop_iterations = max_loop_iterations
-        first = foveas if isinstance(foveas, GrayBatch) else GrayBatch.from_numpy(foveas, device)
-        self.units = {name: first.device.with_queue() for name in UNITS}
-        self.device = first.device
+        home = foveas.device if isinstance(foveas, GrayBatch) else device or default_device()
+        self.units = {name: home.with_queue() for name in UNITS}
+        first = (
+            foveas
+            if isinstance(foveas, GrayBatch)
+            else GrayBatch.from_numpy(foveas, self.units["dma"])  # the fovea DMA
+        )
+        self.device = home
         self.count = first.count
         context_bytes = (
             self.model.gray_slots * GrayBatch.fovea_bytes

@@ -22,6 +22,11 @@ assert str(kernel_root()).startswith(sys.prefix), kernel_root()
 x = np.random.default_rng(0).integers(0, 256, (2, 128, 128)).astype(np.float32)
 ref = np.stack([cv2.blur(f, (3, 3), borderType=cv2.BORDER_REPLICATE) for f in x])
 assert np.array_equal(gray.local_average(x), ref)
+from host.isa import load_program
+from host.scheduler import SoftCore
+core = SoftCore(x)
+report = core.run(load_program("paper"), "fused")
+assert report.ops("binary") == 2 * 50
 print("installed kernels at", kernel_root())
 """
 
@@ -47,7 +52,9 @@ def test_wheel_installs_and_runs_an_op(tmp_path):
     )
     (wheel,) = wheels.glob("foveacl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    assert "host/kernels/common/foveacl.h" in names and "host/kernels/binary/erode.cl" in names
+    for shipped in ("host/kernels/common/foveacl.h", "host/kernels/binary/erode.cl",
+                    "host/kernels/softcore/fused.cl", "host/programs/paper.fovea"):  # fmt: skip
+        assert shipped in names, shipped
 
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)

@@ -187,7 +187,8 @@ def test_fused_mode_limits():
 def test_units_have_their_own_queues_and_raise_interrupts():
     core = SoftCore(sample_foveas(4).gray)
     queues = {id(unit.queue) for unit in core.units.values()}
-    assert len(queues) == len(core.units) == 3 and id(core.device.queue) not in queues
+    assert len(queues) == len(core.units) == 4 and id(core.device.queue) not in queues
+    assert set(core.units) == {"preprocessor", "dma", "gray", "binary"}
     report = core.run(DETECT, "step")
     issued = [i for i, step in enumerate(report.steps) if step.foveas]
     assert [issue for issue, _when in report.interrupts] == issued
@@ -210,3 +211,8 @@ def test_units_wait_for_each_other_on_shared_slots():
     core.run(program, "batched")
     np.testing.assert_array_equal(core.slot("b1").to_numpy(), x > 100)
     np.testing.assert_array_equal(core.slot("b2").to_numpy(), (x > 100) & (x > 200))
+
+
+def test_an_empty_fovea_batch_is_rejected():
+    with pytest.raises(ValueError, match=r"x: empty batch"):
+        SoftCore(np.zeros((0, 128, 128), np.float32))
