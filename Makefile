@@ -15,6 +15,7 @@ $(INSTALLED): setup.cfg pyproject.toml
 demo: $(INSTALLED)
 	$(BIN)/foveacl devices
 	$(BIN)/foveacl ops
+	$(BIN)/foveacl budget --stream 3x1920x1080@16.6 --program paper
 
 test: $(INSTALLED)
 	$(BIN)/python -m pytest

@@ -115,9 +115,9 @@ def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], 
     floor: dict[int, float] = {}
     for entry in data["benchmarks"]:
         info = entry["extra_info"]
-        per_fovea = 1e9 / (info["launches"] * info["batch"])
         if info["kind"] not in ("foveacl", "opencv", "floor"):
             continue
+        per_fovea = 1e9 / (info["launches"] * info["batch"])
         if info["kind"] == "foveacl":
             wall[info["op"]][info["batch"]] = entry["stats"]["min"] * per_fovea
             if "kernel_seconds_min" in info:
