@@ -280,7 +280,8 @@ class SoftCore:
         ------
         ValueError
             Unknown opcode, wrong number or kind of slots, a slot that does not exist, a target
-            that is also a source, or unbalanced loops.
+            that is also a source, a loop closed on an instruction without a change flag, or
+            unbalanced loops.
         """
         if not program:
             raise ValueError("program: no instructions")
@@ -302,6 +303,11 @@ class SoftCore:
                     raise ValueError(f"{where}: {error}") from None
             if instruction.target_slot() in instruction.source_slots():
                 raise ValueError(f"{where}: the target slot must differ from the sources")
+            if instruction.until_no_change and opcode.target != "b":
+                raise ValueError(
+                    f"{where}: 'until !change' reads the change flag of a binary result; "
+                    f"{opcode.mnemonic} has none"
+                )
         return loops(list(program))
 
     def run(self, program: Sequence[Instruction], mode: str = "step") -> RunReport:

@@ -122,6 +122,10 @@ def test_a_loop_that_never_settles_is_reported(mode):
         (Instruction("gray.blur", (0,), 1), r"unknown opcode"),
         (Instruction("gray.add", (0,), 1), r"takes 2 source slot\(s\), got 1"),
         (Instruction("binary.erode", (1,), 1), r"target slot must differ"),
+        (
+            Instruction("gray.abs", (0,), 1, repeat=True, until_no_change=True),
+            r"'until !change' reads the change flag of a binary result; gray.abs has none",
+        ),
     ],
 )
 def test_bad_programs_are_rejected_before_they_run(instruction, match):
