@@ -14,7 +14,7 @@ from host.catalogue import OPS, DeviceSamples, OpSpec, matches
 from host.device import DeviceContext, default_device
 from host.fpga_model import FpgaModel
 from host.samples import sample_foveas
-from host.timing import call_seconds, device_seconds
+from host.timing import call_seconds, queued_seconds
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,7 @@ def measure_ops(
     rows = []
     for spec in specs:
         ok, error = matches(spec.run(on_device).to_numpy(), references[spec.name], spec.exact)
-        seconds = device_seconds(lambda spec=spec: spec.run(on_device), device, min_seconds)
+        seconds = queued_seconds(lambda spec=spec: spec.run(on_device), device, min_seconds)
         rows.append(
             OpRow(
                 op=spec.name,

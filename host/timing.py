@@ -22,7 +22,7 @@ def _calibrated(run_batch: Callable[[int], float], min_seconds: float, repeats: 
     return min(run_batch(iterations) / iterations for _ in range(repeats))
 
 
-def device_seconds(
+def queued_seconds(
     operation: Callable[[], object],
     device: DeviceContext,
     min_seconds: float = 0.05,
