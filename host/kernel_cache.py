@@ -40,11 +40,13 @@ def kernel_root() -> Path:
 def device_defines(device: cl.Device) -> tuple[str, ...]:
     """Build options a particular OpenCL implementation needs.
 
-    Oclgrind (the validation simulator) gets ``-DFOVEACL_LIBRARY_SHUFFLE``: lane moves through the
-    shuffle2() builtin, which its uninitialised-value checker handles.
+    Oclgrind (the validation simulator) gets ``-DFOVEACL_LIBRARY_SHUFFLE`` (lane moves through the
+    shuffle2() builtin, which its uninitialised-value checker handles) and ``-cl-opt-disable``
+    (its interpreter lacks LLVM intrinsics such as llvm.abs and llvm.fshl that optimisation
+    creates).
     """
     if "oclgrind" in device.platform.name.lower():
-        return ("-DFOVEACL_LIBRARY_SHUFFLE=1",)
+        return ("-DFOVEACL_LIBRARY_SHUFFLE=1", "-cl-opt-disable")
     return ()
 
 

@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 
-from host import BinaryBatch, GrayBatch, binary, default_device, gray, reference
+from host import BinaryBatch, GrayBatch, binary, default_device, gray, preprocess, reference
 from host.isa import assemble
 from host.scheduler import SoftCore
 
@@ -42,6 +42,44 @@ def fused_reference(x: np.ndarray) -> np.ndarray:
     return core.slot("b4").to_numpy()
 
 
+class _Result:
+    """The to_numpy() interface of a batch, for a host array."""
+
+    def __init__(self, array: np.ndarray) -> None:
+        self.array = array
+
+    def to_numpy(self) -> np.ndarray:
+        return self.array
+
+
+def preprocessed(frame: np.ndarray) -> _Result:
+    masks = [
+        preprocess.candidates(frame, 1.5, 60.0).mask,
+        preprocess.adaptive_threshold(frame, 5, 2.5, invert=True).mask,
+    ]
+    counts = preprocess.candidates(frame, 1.5, 60.0).tile_counts
+    return _Result(np.concatenate([np.stack(masks).ravel(), counts.ravel() > 0]))
+
+
+def preprocessed_reference(frame: np.ndarray) -> np.ndarray:
+    import cv2
+
+    contrast = cv2.filter2D(
+        frame, cv2.CV_16S, preprocess.CENTRE_SURROUND.astype(np.float32),
+        borderType=cv2.BORDER_REPLICATE,
+    )  # fmt: skip
+    density = cv2.boxFilter(np.abs(contrast.astype(np.float64)), -1, (7, 7), normalize=False,
+                            borderType=cv2.BORDER_REPLICATE)  # fmt: skip
+    level = np.float32(1.5) * (density.astype(np.float32) / np.float32(49)) + np.float32(60)
+    candidates = contrast.astype(np.float32) > level
+    adaptive = cv2.adaptiveThreshold(frame, 1, cv2.ADAPTIVE_THRESH_MEAN_C,
+                                     cv2.THRESH_BINARY_INV, 5, 2.5).astype(bool)  # fmt: skip
+    padded = np.zeros((64, 96), bool)
+    padded[: frame.shape[0], : frame.shape[1]] = candidates
+    counts = padded.reshape(2, 32, 3, 32).sum(axis=(1, 3))
+    return np.concatenate([np.stack([candidates, adaptive]).ravel(), counts.ravel() > 0])
+
+
 def main() -> int:
     device = default_device()
     if "oclgrind" not in device.device.platform.name.lower():
@@ -52,6 +90,7 @@ def main() -> int:
     y = rng.integers(0, 256, (2, 128, 128)).astype(np.float32)
     a = rng.random((2, 128, 128)) < 0.5
     b = rng.random((2, 128, 128)) < 0.6
+    frame = rng.integers(0, 256, (45, 70), dtype=np.uint8)
     marker = np.zeros_like(a)
     marker[:, 60:64, 60:64] = True
     g, g2 = GrayBatch.from_numpy(x), GrayBatch.from_numpy(y)
@@ -87,6 +126,7 @@ def main() -> int:
         "not": (lambda: binary.logic_not(p), lambda: ~a),
         "pack/unpack": (lambda: binary.pack(a), lambda: a),
         "fused program": (lambda: fused(x), lambda: fused_reference(x)),
+        "preprocessor": (lambda: preprocessed(frame), lambda: preprocessed_reference(frame)),
         "active foveas": (
             lambda: binary.erode(p, out=BinaryBatch.from_numpy(b), active=[1], flags=True)[0],
             lambda: np.stack([b[0], reference.erode(a)[1]]),

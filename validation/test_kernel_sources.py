@@ -72,7 +72,7 @@ def test_kernel_file_states_work_group_size_and_border(kernel):
     assert "Work-group: (1, 1, 1)" in header, f"{kernel}: header must state its work-group size"
     assert re.search(r"Border|border", header), f"{kernel}: header must state its border rule"
     # the common header, directly or through a window header or the PE files it builds on
-    assert re.search(r'#include "(common/foveacl\.h|(gray|binary)/\w+\.(h|cl))"', text)
+    assert re.search(r'#include "(common/foveacl\.h|(gray|binary|preproc)/\w+\.(h|cl))"', text)
 
 
 @pytest.mark.parametrize("kernel", KERNELS)

@@ -93,6 +93,16 @@
 #define FCL_SHUFFLE2(MASK_TYPE, a, b, ...) shuffle2((a), (b), (MASK_TYPE)(__VA_ARGS__))
 #endif
 
+/* Vector conversion (non-saturating, as convert_T) and population count as compiler builtins: PoCL 3
+ * calls convert_T() and popcount() out of line. */
+#if defined(__clang__) && !defined(FOVEACL_LIBRARY_SHUFFLE)
+#define FCL_CONVERT(v, TYPE) __builtin_convertvector((v), TYPE)
+#define FCL_POPCOUNT(x) ((uint)__builtin_popcount((uint)(x)))
+#else
+#define FCL_CONVERT(v, TYPE) convert_##TYPE(v)
+#define FCL_POPCOUNT(x) popcount((uint)(x))
+#endif
+
 /* Integer min / clamp as plain expressions: some OpenCL CPU runtimes (PoCL 3) call their min()
  * and clamp() builtins out of line, which costs a spill of the whole window per call. */
 #define FCL_MIN(a, b) ((a) < (b) ? (a) : (b))

@@ -1,0 +1,70 @@
+/*
+ * Full-frame preprocessor: the line-buffer sweep over a whole camera frame (Fig. 11 of the paper).
+ *
+ * A frame is W x H pixels stored with a row pitch that is a multiple of 32; the buffer is padded to
+ * a multiple of 32 rows as well, so that 32 x 32 tiles cover it.  One work-item sweeps one band of
+ * 32 rows (a row of tiles): strip by strip (16 pixels wide), it streams the band's rows, plus the
+ * three rows above and below, through a 7-row window held in registers.  The window operator of a
+ * kernel is fed one input row at a time and keeps seven partial output rows, so every input pixel
+ * is read once per strip (the FPGA's line buffers read each pixel once per frame).
+ *
+ * Border rule: replicate, relative to the real W x H frame: row -1 is row 0, column W is column
+ * W - 1 (OpenCV's BORDER_REPLICATE on the unpadded frame).  Padding pixels never become candidates.
+ * Work-group: (1, 1, 1), one band.
+ */
+#ifndef FOVEACL_PREPROC_FRAME_H
+#define FOVEACL_PREPROC_FRAME_H
+
+#include "common/foveacl.h"
+
+#define BAND_ROWS 32
+#define STRIP 16
+#define TILE 32
+#define RADIUS 3 /* 7 x 7 windows */
+
+/* lanes 0..15 as a vector, to compare column indices */
+#define STRIP_LANES ((short16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+
+/*
+ * 16 pixels of a row from column X0 (a multiple of 16; may be -16 or beyond the frame), as short16,
+ * with the replicate border applied at both ends of the real WIDTH.  Defined for uint8 frames and
+ * int16 planes.
+ */
+#define STRIP_FUNCTION(NAME, TYPE, VEC, CONVERT)                                                    \
+    inline short16 NAME(__global const TYPE *row, const int x0, const int width) {                 \
+        if (x0 < 0) return (short16)((short)row[0]);                                                \
+        if (x0 >= width) return (short16)((short)row[width - 1]);                                   \
+        const short16 v = CONVERT(*(__global const VEC *)(row + x0));                               \
+        if (x0 + STRIP <= width) return v;                                                          \
+        const short16 beyond = STRIP_LANES >= (short16)(width - x0); /* -1 past the edge */         \
+        return (v & ~beyond) | ((short16)((short)row[width - 1]) & beyond);                         \
+    }
+
+#define U8_TO_S16(v) FCL_CONVERT(v, short16)
+
+STRIP_FUNCTION(strip_u8, uchar, uchar16, U8_TO_S16)
+STRIP_FUNCTION(strip_s16, short, short16, )
+
+/* the seven horizontal neighbours (dx = -3 .. 3) of a strip, from it and the strips beside it */
+typedef struct {
+    short16 d[2 * RADIUS + 1];
+} strip_taps_t;
+
+inline void strip_taps(const short16 left, const short16 centre, const short16 right,
+                       strip_taps_t *t) {
+    t->d[0] = FCL_SHUFFLE2(ushort16, left, centre, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24,
+                           25, 26, 27, 28);
+    t->d[1] = FCL_SHUFFLE2(ushort16, left, centre, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25,
+                           26, 27, 28, 29);
+    t->d[2] = FCL_SHUFFLE2(ushort16, left, centre, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
+                           27, 28, 29, 30);
+    t->d[3] = centre;
+    t->d[4] = FCL_SHUFFLE2(ushort16, centre, right, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14,
+                           15, 16);
+    t->d[5] = FCL_SHUFFLE2(ushort16, centre, right, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
+                           16, 17);
+    t->d[6] = FCL_SHUFFLE2(ushort16, centre, right, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16,
+                           17, 18);
+}
+
+#endif /* FOVEACL_PREPROC_FRAME_H */

@@ -1,0 +1,151 @@
+"""Full-frame preprocessor kernels against OpenCV, bit for bit on their integer paths."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from host import preprocess
+from host.preprocess import CENTRE_SURROUND, TILE
+
+SIZES = [(64, 64), (37, 100), (33, 65), (1, 1), (130, 7), (480, 640)]
+
+
+def reference_contrast(frame: np.ndarray, kernel: np.ndarray = CENTRE_SURROUND) -> np.ndarray:
+    return cv2.filter2D(
+        frame, cv2.CV_16S, kernel.astype(np.float32), borderType=cv2.BORDER_REPLICATE
+    )
+
+
+def reference_candidates(frame: np.ndarray, a: float, g: float) -> np.ndarray:
+    contrast = reference_contrast(frame)
+    density = cv2.boxFilter(
+        np.abs(contrast.astype(np.float64)), -1, (7, 7), normalize=False,
+        borderType=cv2.BORDER_REPLICATE,
+    )  # fmt: skip
+    level = np.float32(a) * (density.astype(np.float32) / np.float32(49)) + np.float32(g)
+    return contrast.astype(np.float32) > level
+
+
+def tile_sums(mask: np.ndarray) -> np.ndarray:
+    rows, cols = -(-mask.shape[0] // TILE), -(-mask.shape[1] // TILE)
+    padded = np.zeros((rows * TILE, cols * TILE), bool)
+    padded[: mask.shape[0], : mask.shape[1]] = mask
+    return padded.reshape(rows, TILE, cols, TILE).sum(axis=(1, 3))
+
+
+def sky_frame(rng, height=240, width=320) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """A cloudy sky with small dark targets of 2 to 8 pixels, and the targets' centres."""
+    yy = np.linspace(0, 1, height, dtype=np.float32)[:, None]
+    sky = 140 + 70 * yy + np.zeros((height, width), np.float32)
+    clouds = cv2.GaussianBlur(rng.random((height, width)).astype(np.float32), (0, 0), 12)
+    clouds = (clouds - clouds.mean()) / clouds.std()
+    sky += 45 * np.clip(clouds, 0, None)
+    centres = []
+    for size in (2, 3, 5, 8):
+        y, x = int(rng.integers(10, height - 10 - size)), int(rng.integers(10, width - 10 - size))
+        sky[y : y + size, x : x + size] -= 50
+        centres.append((x + size // 2, y + size // 2))
+    sky += rng.normal(0, 1.5, sky.shape)
+    return np.clip(np.rint(sky), 0, 255).astype(np.uint8), centres
+
+
+@pytest.mark.parametrize("size", SIZES)
+def test_contrast_is_filter2d(size, rng):
+    frame = rng.integers(0, 256, size, dtype=np.uint8)
+    np.testing.assert_array_equal(preprocess.contrast(frame), reference_contrast(frame))
+
+
+def test_contrast_with_another_kernel(rng):
+    kernel = np.zeros((7, 7), np.int16)
+    kernel[3, 2], kernel[3, 4] = -1, 1  # a horizontal derivative
+    frame = rng.integers(0, 256, (50, 77), dtype=np.uint8)
+    np.testing.assert_array_equal(
+        preprocess.contrast(frame, kernel), reference_contrast(frame, kernel)
+    )
+
+
+@pytest.mark.parametrize("size", SIZES)
+@pytest.mark.parametrize("a,g", [(1.5, 100.0), (0.0, 0.0), (3.0, -20.5)])
+def test_candidates_and_tile_counts(size, a, g, rng):
+    frame = rng.integers(0, 256, size, dtype=np.uint8)
+    result = preprocess.candidates(frame, a, g)
+    expected = reference_candidates(frame, a, g)
+    np.testing.assert_array_equal(result.mask, expected)
+    np.testing.assert_array_equal(result.tile_counts, tile_sums(expected))
+
+
+@pytest.mark.parametrize("block", [3, 5, 7])
+@pytest.mark.parametrize("constant,invert", [(5, False), (2.5, False), (-3, False), (2.5, True),
+                                             (0, True)])  # fmt: skip
+def test_adaptive_threshold_is_opencvs(block, constant, invert, rng):
+    frame = rng.integers(0, 256, (77, 131), dtype=np.uint8)
+    kind = cv2.THRESH_BINARY_INV if invert else cv2.THRESH_BINARY
+    expected = cv2.adaptiveThreshold(
+        frame, 1, cv2.ADAPTIVE_THRESH_MEAN_C, kind, block, constant
+    ).astype(bool)
+    result = preprocess.adaptive_threshold(frame, block, constant, invert=invert)
+    np.testing.assert_array_equal(result.mask, expected)
+    np.testing.assert_array_equal(result.tile_counts, tile_sums(expected))
+
+
+def test_dark_targets_on_a_cloudy_sky_are_candidates(rng):
+    frame, centres = sky_frame(rng)
+    np.testing.assert_array_equal(preprocess.contrast(frame), reference_contrast(frame))
+    result = preprocess.candidates(frame, 1.0, 120.0)
+    np.testing.assert_array_equal(result.mask, reference_candidates(frame, 1.0, 120.0))
+    for x, y in centres:
+        assert result.mask[y - 1 : y + 2, x - 1 : x + 2].any(), (x, y)
+        assert result.tile_counts[y // TILE, x // TILE] > 0
+
+
+def test_padding_never_yields_a_candidate():
+    frame = np.full((40, 50), 200, np.uint8)
+    frame[-1, -1] = 0  # a dark pixel in the last row and column: the padding replicates it
+    result = preprocess.candidates(frame, 0.0, 10.0)
+    assert result.mask.shape == (40, 50) and result.mask[-1, -1]
+    assert result.tile_counts.sum() == result.mask.sum()
+
+
+def test_frame_input_rule():
+    gray = np.arange(12 * 20, dtype=np.uint8).reshape(12, 20)
+    bgr = cv2.cvtColor(gray, cv2.COLOR_GRAY2BGR)
+    np.testing.assert_array_equal(preprocess.check_frame(bgr), gray)
+    deep = np.array([[0, 128, 129, 385, 65535]], np.uint16)
+    np.testing.assert_array_equal(preprocess.check_frame(deep), [[0, 0, 1, 1, 255]])
+
+
+@pytest.mark.parametrize(
+    "frame,match",
+    [
+        (np.zeros((4, 4), np.float32), r"frame: expected uint8 \(or uint16, or BGR uint8\)"),
+        (np.zeros((4, 4, 4), np.uint8), r"frame: expected a gray \(H, W\) or BGR"),
+        (np.zeros((0, 5), np.uint8), r"frame: empty frame"),
+        ([[1, 2]], r"frame: expected a numpy array, got list"),
+    ],
+)
+def test_bad_frames(frame, match):
+    with pytest.raises(ValueError, match=match):
+        preprocess.contrast(frame)
+
+
+@pytest.mark.parametrize(
+    "kernel,match",
+    [
+        (np.ones((5, 5), np.int16), r"kernel: expected a 7 x 7 integer array"),
+        (np.ones((7, 7), np.float32), r"kernel: expected a 7 x 7 integer array"),
+        (np.eye(7, dtype=np.int16), r"kernel: must sum to zero, sums to 7"),
+        (np.pad([[129, -129]], ((3, 3), (2, 3))).astype(np.int16), r"sum to more than 128"),
+    ],
+)
+def test_bad_contrast_kernels(kernel, match):
+    with pytest.raises(ValueError, match=match):
+        preprocess.contrast(np.zeros((8, 8), np.uint8), kernel)
+
+
+def test_bad_adaptive_parameters():
+    with pytest.raises(ValueError, match=r"block: expected one of \(3, 5, 7\)"):
+        preprocess.adaptive_threshold(np.zeros((8, 8), np.uint8), 9)
+    with pytest.raises(ValueError, match=r"constant: expected a finite number"):
+        preprocess.adaptive_threshold(np.zeros((8, 8), np.uint8), 3, float("nan"))
