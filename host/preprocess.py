@@ -10,8 +10,9 @@ Input rule: 2-D uint8 frames are used as they are; 3-channel uint8 frames (BGR, 
 them) are converted with ``cv2.cvtColor(..., COLOR_BGR2GRAY)``; uint16 frames are scaled to 8 bits
 by ``(x + 128) // 257`` (round to nearest of x * 255 / 65535).  Anything else is a ``ValueError``.
 
-Still to come (issue 4): fovea placement from the tile counts, the DMA cut-out kernel, the global
-adaptation of ``g``, the camera rig, and the ``Preprocessor`` class that joins them.
+Frame after frame, :class:`Preprocessor` joins them: contrast, density threshold (or the
+adaptive threshold), tile counts, fovea placement (:mod:`host.placement`), the fovea DMA
+(``kernels/dma/cutout.cl``) and the global adaptation of ``g`` (:mod:`host.adaptation`).
 """
 
 from __future__ import annotations
@@ -22,8 +23,11 @@ import cv2
 import numpy as np
 import pyopencl as cl
 
+from host.adaptation import GlobalAdaptation
+from host.batch import GrayBatch
 from host.device import DeviceContext, default_device
 from host.launch import launch
+from host.placement import Placement, place_foveas
 
 TILE = 32
 """Side of the tiles whose candidates are counted, in pixels."""
@@ -163,13 +167,16 @@ def contrast(
     return out[: target.height, : target.width]
 
 
-def _contrast_plane(frame: DeviceFrame, kernel: np.ndarray) -> cl.Buffer:
+def _contrast_plane(
+    frame: DeviceFrame, kernel: np.ndarray, coefficients: cl.Buffer | None = None
+) -> cl.Buffer:
     device = frame.device
-    coefficients = cl.Buffer(
-        device.context,
-        cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR,
-        hostbuf=np.ascontiguousarray(kernel, np.int16),
-    )
+    if coefficients is None:
+        coefficients = cl.Buffer(
+            device.context,
+            cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR,
+            hostbuf=np.ascontiguousarray(kernel, np.int16),
+        )
     plane = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 2 * frame.pitch * frame.rows)
     launch(
         device,
@@ -288,3 +295,185 @@ def _binarised(
     bits = np.unpackbits(words.view(np.uint8), axis=1, bitorder="little").astype(bool)
     tiles = (-(-frame.height // TILE), -(-frame.width // TILE))
     return CandidateMask(bits[: frame.height, : frame.width], tile_counts[: tiles[0], : tiles[1]])
+
+
+METHODS = ("density", "adaptive")
+
+
+@dataclass
+class Candidates:
+    """What the preprocessor found in one frame.
+
+    Attributes
+    ----------
+    tile_counts : numpy.ndarray of uint32, (ceil(H / 32), ceil(W / 32))
+        Candidate pixels per 32 x 32 tile.
+    positions : numpy.ndarray of float, (K, 2)
+        x and y of each fovea's candidate: the centroid of its candidate pixels.
+    foveas : numpy.ndarray of int, (K, 4)
+        x, y, width, height of each fovea, ranked (highest score first).
+    scores : numpy.ndarray of int, (K,)
+        Candidate pixels inside each fovea.
+    batch : GrayBatch or None
+        The K foveas cut out on the device (None when K is 0).
+    mask : numpy.ndarray of bool, (H, W)
+        The candidate pixels.
+    locations : int
+        Foveas needed to cover every candidate (before the frame budget): the count the global
+        adaptation holds in its band.
+    g : float
+        The global constant this frame was thresholded with.
+    """
+
+    tile_counts: np.ndarray
+    positions: np.ndarray
+    foveas: np.ndarray
+    scores: np.ndarray
+    batch: GrayBatch | None
+    mask: np.ndarray
+    locations: int
+    g: float
+
+
+class Preprocessor:
+    """The full-frame preprocessor and fovea DMA for frames of one size.
+
+    Parameters
+    ----------
+    width, height : int
+        Frame size in pixels (a single camera or a mosaic).
+    method : {"density", "adaptive"}
+        ``density``: contrast, then ``C > a * mean|C| + g`` (the paper's algorithm);
+        ``adaptive``: the FPGA preprocessor's adaptive threshold on the raw frame.
+    a : float
+        Edge-density weight (density method).
+    g : float
+        Initial global constant (density method); adapted after every frame when ``adapt``.
+    kernel : numpy.ndarray
+        7 x 7 contrast kernel (density method).
+    block, constant, invert
+        The adaptive threshold's neighbourhood, constant and polarity (adaptive method).
+    min_count : int
+        Candidate pixels that make a tile a candidate.
+    max_foveas : int
+        Foveas per frame (the frame budget): the highest-ranked are cut out.
+    band : (int, int)
+        Target band of candidate locations for the global adaptation.
+    adapt : bool
+        Adapt g frame by frame.
+    device : DeviceContext, optional
+    """
+
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        *,
+        method: str = "density",
+        a: float = 1.0,
+        g: float = 400.0,
+        kernel: np.ndarray = CENTRE_SURROUND,
+        block: int = 7,
+        constant: float = 8.0,
+        invert: bool = True,
+        min_count: int = 1,
+        max_foveas: int = 45,
+        band: tuple[int, int] = (1, 10),
+        adapt: bool = True,
+        device: DeviceContext | None = None,
+    ) -> None:
+        if method not in METHODS:
+            raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
+        if min(width, height) < 1:
+            raise ValueError(
+                f"frame size: expected a positive width and height, got {width}x{height}"
+            )
+        if block not in ADAPTIVE_BLOCKS:
+            raise ValueError(f"block: expected one of {ADAPTIVE_BLOCKS}, got {block!r}")
+        if max_foveas < 0:
+            raise ValueError(f"max_foveas: expected 0 or more, got {max_foveas}")
+        self.method = method
+        self.a = float(a)
+        self.kernel = check_contrast_kernel(kernel)
+        self.block, self.constant, self.invert = block, float(constant), bool(invert)
+        self.min_count, self.max_foveas = min_count, max_foveas
+        self.adaptation = GlobalAdaptation(float(g), *band) if adapt else None
+        self.g = float(g)
+        self.frame = DeviceFrame.allocate(width, height, device)
+        self.device = self.frame.device
+        mf = cl.mem_flags
+        self._coefficients = cl.Buffer(
+            self.device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=self.kernel
+        )
+
+    def run(self, frame: np.ndarray) -> Candidates:
+        """Find the candidates of one frame and cut their foveas out on the device.
+
+        Raises
+        ------
+        ValueError
+            A frame of the wrong size, or one the input rule does not accept.
+        """
+        pixels = check_frame(frame)
+        self.frame.upload(pixels)
+        g = self.g
+        if self.method == "density":
+            plane = _contrast_plane(self.frame, self.kernel, self._coefficients)
+            found = _binarised(
+                self.frame, ("preproc/candidates.cl", "preproc_candidates"), (), plane, self.a, g
+            )
+        else:
+            delta = int(np.floor(self.constant) if self.invert else np.ceil(self.constant))
+            found = _binarised(
+                self.frame,
+                ("preproc/adaptive.cl", "preproc_adaptive"),
+                (f"-DADAPTIVE_BLOCK={self.block}",),
+                self.frame.buffer,
+                delta,
+                int(self.invert),
+            )
+        placement = place_foveas(found.tile_counts, self.min_count)
+        chosen = placement.first(self.max_foveas)
+        if self.adaptation is not None and self.method == "density":
+            self.g = self.adaptation.update(len(placement))
+        return Candidates(
+            tile_counts=found.tile_counts,
+            positions=_centroids(found.mask, chosen),
+            foveas=chosen.foveas,
+            scores=chosen.scores,
+            batch=self._cut_out(chosen),
+            mask=found.mask,
+            locations=len(placement),
+            g=g,
+        )
+
+    def _cut_out(self, placement: Placement) -> GrayBatch | None:
+        """The fovea DMA: one launch copies every fovea of the frame into a gray batch."""
+        if not len(placement):
+            return None
+        device, frame = self.device, self.frame
+        origins = np.ascontiguousarray(placement.foveas[:, :2], np.int32)
+        mf = cl.mem_flags
+        origin_buffer = cl.Buffer(device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=origins)
+        batch = GrayBatch.empty(len(placement), device)
+        launch(
+            device,
+            ("dma/cutout.cl", "dma_cutout"),
+            len(placement),
+            frame.buffer,
+            origin_buffer,
+            batch.buffer,
+            frame.width,
+            frame.height,
+            frame.pitch,
+        )
+        return batch
+
+
+def _centroids(mask: np.ndarray, placement: Placement) -> np.ndarray:
+    """The centroid (x, y) of the candidate pixels inside each fovea."""
+    positions = np.zeros((len(placement), 2))
+    for index, (x, y, w, h) in enumerate(placement.foveas):
+        ys, xs = np.nonzero(mask[y : y + h, x : x + w])
+        positions[index] = (x + xs.mean(), y + ys.mean()) if len(xs) else (x + w / 2, y + h / 2)
+    return positions

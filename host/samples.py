@@ -87,3 +87,28 @@ def sample_foveas(count: int = 256, seed: int = 0) -> SampleFoveas:
         binary_other=binary_other,
         marker=marker,
     )
+
+
+def cloudy_sequence(
+    frames: int, width: int = 640, height: int = 480, seed: int = 0
+) -> tuple[list[np.ndarray], list[tuple[int, int]]]:
+    """Frames of a drifting, hard-edged cumulus sky with one small dark intruder crossing it.
+
+    A stand-in for the encounter simulator (issue 5): uint8 frames, and the intruder's centre
+    (x, y) in each.
+    """
+    rng = np.random.default_rng(seed)
+    field_w = width + 4 * frames
+    rows = np.linspace(0.0, 1.0, height, dtype=np.float32)[:, None]
+    clouds = cv2.GaussianBlur(rng.random((height, field_w)).astype(np.float32), (0, 0), 14.0)
+    clouds = (clouds - clouds.mean()) / clouds.std()
+    cover = np.where(clouds > 0.4, 1.0, np.clip(clouds, 0.0, None))
+    sequence, centres = [], []
+    for k in range(frames):
+        sky = 150.0 + 60.0 * rows + 50.0 * cover[:, 4 * k : 4 * k + width]
+        x, y = int(width * 0.2 + 6 * k), int(height * 0.4 + 2 * k)
+        sky[y - 2 : y + 2, x - 3 : x + 3] -= 45.0
+        sky = sky + rng.normal(0.0, 2.0, sky.shape)
+        sequence.append(np.clip(np.rint(sky), 0, 255).astype(np.uint8))
+        centres.append((x, y))
+    return sequence, centres

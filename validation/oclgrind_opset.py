@@ -13,6 +13,7 @@ import numpy as np
 
 from host import BinaryBatch, GrayBatch, binary, default_device, gray, preprocess, reference
 from host.isa import assemble
+from host.placement import place_foveas
 from host.scheduler import SoftCore
 
 FUSED = assemble("""
@@ -58,7 +59,9 @@ def preprocessed(frame: np.ndarray) -> _Result:
         preprocess.adaptive_threshold(frame, 5, 2.5, invert=True).mask,
     ]
     counts = preprocess.candidates(frame, 1.5, 60.0).tile_counts
-    return _Result(np.concatenate([np.stack(masks).ravel(), counts.ravel() > 0]))
+    found = preprocess.Preprocessor(70, 45, g=60.0, a=1.5, adapt=False).run(frame)
+    foveas = found.batch.to_numpy().ravel() if found.batch is not None else np.zeros(0)
+    return _Result(np.concatenate([np.stack(masks).ravel(), counts.ravel() > 0, foveas]))
 
 
 def preprocessed_reference(frame: np.ndarray) -> np.ndarray:
@@ -77,7 +80,11 @@ def preprocessed_reference(frame: np.ndarray) -> np.ndarray:
     padded = np.zeros((64, 96), bool)
     padded[: frame.shape[0], : frame.shape[1]] = candidates
     counts = padded.reshape(2, 32, 3, 32).sum(axis=(1, 3))
-    return np.concatenate([np.stack([candidates, adaptive]).ravel(), counts.ravel() > 0])
+    found = place_foveas(counts)
+    wide = cv2.copyMakeBorder(frame, 0, 128, 0, 128, cv2.BORDER_REPLICATE).astype(np.float32)
+    foveas = [wide[y : y + 128, x : x + 128] for x, y, _w, _h in found.foveas]
+    flat = np.stack(foveas).ravel() if foveas else np.zeros(0)
+    return np.concatenate([np.stack([candidates, adaptive]).ravel(), counts.ravel() > 0, flat])
 
 
 def main() -> int:

@@ -1,0 +1,128 @@
+"""The preprocessor front end: fovea placement, the fovea DMA, global adaptation, Preprocessor."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from host.adaptation import GlobalAdaptation
+from host.placement import TILE, place_foveas
+from host.preprocess import Preprocessor
+from host.samples import cloudy_sequence
+from validation.test_preprocess import sky_frame
+
+
+def covers(foveas: np.ndarray, x: float, y: float) -> bool:
+    return any(fx <= x < fx + w and fy <= y < fy + h for fx, fy, w, h in foveas)
+
+
+def test_every_candidate_tile_is_covered_by_an_aligned_fovea_inside_the_frame(rng):
+    counts = np.zeros((20, 30), np.uint32)
+    for ty, tx in rng.integers(0, (20, 30), size=(25, 2)):
+        counts[ty, tx] = rng.integers(1, 200)
+    placement = place_foveas(counts)
+    for x, y, w, h in placement.foveas:
+        assert x % TILE == 0 and y % TILE == 0 and w == h == 128
+        assert 0 <= x <= 30 * TILE - 128 and 0 <= y <= 20 * TILE - 128
+    for ty, tx in np.argwhere(counts > 0):
+        assert covers(placement.foveas, tx * TILE + 1, ty * TILE + 1)
+    assert list(placement.scores) == sorted(placement.scores, reverse=True)
+
+
+def test_neighbouring_candidates_share_a_fovea():
+    counts = np.zeros((10, 10), np.uint32)
+    counts[2, 2], counts[3, 4], counts[4, 3] = 9, 5, 7  # all fit one 4 x 4-tile fovea
+    placement = place_foveas(counts)
+    assert len(placement) == 1 and placement.scores[0] == 21
+    counts[9, 9] = 1  # far away: a second fovea
+    assert len(place_foveas(counts)) == 2
+
+
+def test_min_count_and_empty_frames():
+    counts = np.zeros((6, 6), np.uint32)
+    assert len(place_foveas(counts)) == 0
+    counts[1, 1] = 2
+    assert len(place_foveas(counts, min_count=3)) == 0 and len(place_foveas(counts)) == 1
+    with pytest.raises(ValueError, match=r"min_count: expected at least 1"):
+        place_foveas(counts, min_count=0)
+
+
+def test_small_frames_get_a_fovea_at_the_origin():
+    placement = place_foveas(np.ones((2, 3), np.uint32))
+    assert placement.foveas.tolist() == [[0, 0, 128, 128]]
+
+
+def test_adaptation_law_brackets_the_band():
+    law = GlobalAdaptation(100.0, low=1, high=10, initial_step=32)
+    assert law.update(50) == 132 and law.update(50) == 196  # out high: the step doubles
+    assert law.update(0) == 164  # crossed: the step halves
+    assert law.update(5) == 164  # in the band: g stays
+    with pytest.raises(ValueError, match=r"band: expected 0 <= low <= high"):
+        GlobalAdaptation(1.0, low=5, high=2)
+
+
+def test_candidate_count_enters_the_band_within_5_frames_and_stays():
+    frames, _intruder = cloudy_sequence(25, seed=4)
+    preprocessor = Preprocessor(640, 480, g=150.0)  # far too low: hundreds of candidates
+    counts = [preprocessor.run(frame).locations for frame in frames]
+    assert counts[0] > 10
+    first_in_band = next(k for k, n in enumerate(counts) if 1 <= n <= 10)
+    assert first_in_band < 5, counts
+    assert all(1 <= n <= 10 for n in counts[first_in_band:]), counts
+
+
+def test_the_intruder_is_inside_a_fovea_every_frame_once_adapted():
+    frames, intruder = cloudy_sequence(12, seed=2)
+    preprocessor = Preprocessor(640, 480)
+    found = [preprocessor.run(frame) for frame in frames]
+    for candidates, (x, y) in list(zip(found, intruder, strict=True))[5:]:
+        assert covers(candidates.foveas, x, y)
+
+
+def test_targets_of_2_to_8_pixels_on_a_cloudy_frame_lie_in_foveas(rng):
+    frame, centres = sky_frame(rng, 480, 640)
+    candidates = Preprocessor(640, 480, g=120.0, adapt=False).run(frame)
+    for x, y in centres:
+        assert covers(candidates.foveas, x, y), (x, y)
+
+
+@pytest.mark.parametrize("size", [(480, 640), (200, 333), (100, 90)])
+def test_the_dma_cuts_the_foveas_out_exactly(size, rng):
+    height, width = size
+    frame = rng.integers(0, 256, size, dtype=np.uint8)
+    candidates = Preprocessor(width, height, g=0.0, adapt=False).run(frame)
+    assert len(candidates.foveas) >= 1 and candidates.batch.count == len(candidates.foveas)
+    padded = cv2.copyMakeBorder(frame, 0, 128, 0, 128, cv2.BORDER_REPLICATE)
+    batch = candidates.batch.to_numpy()
+    for fovea, (x, y, w, h) in zip(batch, candidates.foveas, strict=True):
+        np.testing.assert_array_equal(fovea, padded[y : y + h, x : x + w].astype(np.float32))
+
+
+def test_outputs_have_the_documented_shapes(rng):
+    frame, _ = sky_frame(rng, 300, 500)
+    candidates = Preprocessor(500, 300, g=120.0, max_foveas=2, adapt=False).run(frame)
+    assert candidates.tile_counts.shape == (10, 16)
+    assert candidates.foveas.shape == (len(candidates.foveas), 4) and len(candidates.foveas) <= 2
+    assert candidates.positions.shape == (len(candidates.foveas), 2)
+    assert candidates.locations >= len(candidates.foveas)
+    for (px, py), (x, y, w, h) in zip(candidates.positions, candidates.foveas, strict=True):
+        assert x <= px < x + w and y <= py < y + h
+
+
+def test_the_adaptive_method_runs_the_fpga_threshold(rng):
+    frame, _centres = sky_frame(rng, 240, 320)
+    candidates = Preprocessor(320, 240, method="adaptive", block=7, constant=12.0).run(frame)
+    expected = cv2.adaptiveThreshold(
+        frame, 1, cv2.ADAPTIVE_THRESH_MEAN_C, cv2.THRESH_BINARY_INV, 7, 12.0
+    ).astype(bool)
+    np.testing.assert_array_equal(candidates.mask, expected)
+
+
+def test_bad_preprocessor_use():
+    with pytest.raises(ValueError, match=r"frame: expected 480 x 640 pixels, got \(10, 10\)"):
+        Preprocessor(640, 480).run(np.zeros((10, 10), np.uint8))
+    with pytest.raises(ValueError, match=r"method: expected one of density, adaptive"):
+        Preprocessor(64, 64, method="magic")
+    with pytest.raises(ValueError, match=r"frame size: expected a positive width"):
+        Preprocessor(0, 64)
