@@ -51,7 +51,9 @@ class Placement:
         return Placement(self.foveas[:count], self.scores[:count])
 
 
-def place_foveas(tile_counts: np.ndarray, min_count: int = 1) -> Placement:
+def place_foveas(
+    tile_counts: np.ndarray, min_count: int = 1, limit: int | None = None
+) -> Placement:
     """Cover every candidate tile of ``tile_counts`` with foveas (see the module docstring).
 
     Parameters
@@ -60,6 +62,9 @@ def place_foveas(tile_counts: np.ndarray, min_count: int = 1) -> Placement:
         Candidate pixels per 32 x 32 tile.
     min_count : int
         Candidate pixels that make a tile a candidate.
+    limit : int, optional
+        Stop after placing this many foveas; the cover is greedy from the strongest candidate
+        tile down, so a limit drops the weakest candidates.
     """
     if tile_counts.ndim != 2:
         raise ValueError(f"tile_counts: expected a 2-D array, got shape {tile_counts.shape}")
@@ -73,6 +78,8 @@ def place_foveas(tile_counts: np.ndarray, min_count: int = 1) -> Placement:
     order = np.lexsort((seeds[:, 1], seeds[:, 0], -counts[seeds[:, 0], seeds[:, 1]]))
     foveas, scores = [], []
     for ty, tx in seeds[order]:
+        if limit is not None and len(foveas) >= limit:
+            break
         if not uncovered[ty, tx]:
             continue
         best_key, best = None, (0, 0)

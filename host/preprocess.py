@@ -138,16 +138,33 @@ class DeviceFrame:
 
 @dataclass
 class CandidateMask:
-    """Candidate pixels of a frame and their count in every 32 x 32 tile.
+    """Candidate pixels of a frame, packed as the kernels write them, and their tile counts.
 
     Attributes
     ----------
-    mask : numpy.ndarray of bool, (H, W)
+    words : numpy.ndarray of uint16, (rows, pitch / 16)
+        Bit i of word (y, j) is pixel (16 j + i, y); rows and pitch are the padded frame's.
+    width, height : int
+        The real frame size.
     tile_counts : numpy.ndarray of uint32, (ceil(H / 32), ceil(W / 32))
     """
 
-    mask: np.ndarray
+    words: np.ndarray
+    width: int
+    height: int
     tile_counts: np.ndarray
+
+    @property
+    def mask(self) -> np.ndarray:
+        """The candidate pixels as bool (H, W), unpacked on request."""
+        return self.region(0, 0, self.width, self.height)
+
+    def region(self, x: int, y: int, width: int, height: int) -> np.ndarray:
+        """The candidate pixels of a rectangle (x a multiple of 16), clipped to the frame."""
+        x1, y1 = min(x + width, self.width), min(y + height, self.height)
+        words = self.words[y:y1, x // 16 : -(-x1 // 16)]
+        bits = np.unpackbits(words.view(np.uint8), axis=1, bitorder="little")
+        return bits[:, : x1 - x].astype(bool)
 
 
 def contrast(
@@ -292,9 +309,8 @@ def _binarised(
     cl.enqueue_copy(device.queue, words, mask)
     cl.enqueue_copy(device.queue, tile_counts, counts)
     device.commands_completed()
-    bits = np.unpackbits(words.view(np.uint8), axis=1, bitorder="little").astype(bool)
     tiles = (-(-frame.height // TILE), -(-frame.width // TILE))
-    return CandidateMask(bits[: frame.height, : frame.width], tile_counts[: tiles[0], : tiles[1]])
+    return CandidateMask(words, frame.width, frame.height, tile_counts[: tiles[0], : tiles[1]])
 
 
 METHODS = ("density", "adaptive")
@@ -316,11 +332,11 @@ class Candidates:
         Candidate pixels inside each fovea.
     batch : GrayBatch or None
         The K foveas cut out on the device (None when K is 0).
-    mask : numpy.ndarray of bool, (H, W)
-        The candidate pixels.
+    found : CandidateMask
+        The candidate pixels (``found.mask``, bool (H, W)) and tile counts.
     locations : int
-        Foveas needed to cover every candidate (before the frame budget): the count the global
-        adaptation holds in its band.
+        Foveas needed to cover every candidate, counted up to max(max_foveas, band's high + 1):
+        the count the global adaptation holds in its band.
     g : float
         The global constant this frame was thresholded with.
     """
@@ -330,9 +346,14 @@ class Candidates:
     foveas: np.ndarray
     scores: np.ndarray
     batch: GrayBatch | None
-    mask: np.ndarray
+    found: CandidateMask
     locations: int
     g: float
+
+    @property
+    def mask(self) -> np.ndarray:
+        """The candidate pixels, bool (H, W)."""
+        return self.found.mask
 
 
 class Preprocessor:
@@ -398,6 +419,8 @@ class Preprocessor:
         self.block, self.constant, self.invert = block, float(constant), bool(invert)
         self.min_count, self.max_foveas = min_count, max_foveas
         self.adaptation = GlobalAdaptation(float(g), *band) if adapt else None
+        # the adaptation only needs to know that a count is above the band
+        self.placement_limit = max(max_foveas, band[1] + 1)
         self.g = float(g)
         self.frame = DeviceFrame.allocate(width, height, device)
         self.device = self.frame.device
@@ -432,17 +455,17 @@ class Preprocessor:
                 delta,
                 int(self.invert),
             )
-        placement = place_foveas(found.tile_counts, self.min_count)
+        placement = place_foveas(found.tile_counts, self.min_count, self.placement_limit)
         chosen = placement.first(self.max_foveas)
         if self.adaptation is not None and self.method == "density":
             self.g = self.adaptation.update(len(placement))
         return Candidates(
             tile_counts=found.tile_counts,
-            positions=_centroids(found.mask, chosen),
+            positions=_centroids(found, chosen),
             foveas=chosen.foveas,
             scores=chosen.scores,
             batch=self._cut_out(chosen),
-            mask=found.mask,
+            found=found,
             locations=len(placement),
             g=g,
         )
@@ -470,10 +493,10 @@ class Preprocessor:
         return batch
 
 
-def _centroids(mask: np.ndarray, placement: Placement) -> np.ndarray:
+def _centroids(found: CandidateMask, placement: Placement) -> np.ndarray:
     """The centroid (x, y) of the candidate pixels inside each fovea."""
     positions = np.zeros((len(placement), 2))
     for index, (x, y, w, h) in enumerate(placement.foveas):
-        ys, xs = np.nonzero(mask[y : y + h, x : x + w])
+        ys, xs = np.nonzero(found.region(x, y, w, h))
         positions[index] = (x + xs.mean(), y + ys.mean()) if len(xs) else (x + w / 2, y + h / 2)
     return positions
