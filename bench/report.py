@@ -106,6 +106,50 @@ def render_softcore(runs: dict, op_cost: dict) -> list[str]:
     return lines
 
 
+FPGA_PIXEL_CLOCK = 165e6
+"""The FPGA preprocessor's pixel clock: one pixel a cycle (paper section 6)."""
+
+
+def render_preprocessor(path: Path) -> list[str]:
+    """The preprocessor section: Mpx/s of the whole chain beside OpenCV and the FPGA."""
+    times: dict[tuple[str, str], tuple[float, int]] = {}
+    for entry in json.loads(path.read_text())["benchmarks"]:
+        info = entry["extra_info"]
+        if info["kind"] == "preproc":
+            times[info["frame"], info["chain"]] = (entry["stats"]["min"], info["pixels"])
+    if not times:
+        return []
+    lines = [
+        "",
+        "## Full-frame preprocessor: the whole chain per frame",
+        "",
+        "Contrast, edge density, space-variant threshold, tile counts, fovea placement and fovea "
+        "DMA (up to 45 foveas into device memory), frame upload included; the OpenCV chain does "
+        "the same arithmetic with cv2.filter2D, cv2.boxFilter, NumPy and the same placement. Best "
+        "of 7 runs.",
+        "",
+        "| frame | foveacl ms | foveacl Mpx/s | OpenCV ms | OpenCV Mpx/s | foveacl / FPGA (165 "
+        "Mpx/s) | time vs OpenCV |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    targets = []
+    for frame in sorted({frame for frame, _chain in times}):
+        ours, pixels = times.get((frame, "foveacl"), (float("nan"), 1))
+        theirs, _ = times.get((frame, "opencv"), (float("nan"), 1))
+        rate = pixels / ours / 1e6
+        lines.append(
+            f"| {frame} | {ours * 1e3:,.1f} | {rate:,.0f} | {theirs * 1e3:,.1f} | "
+            f"{pixels / theirs / 1e6:,.0f} | {rate * 1e6 / FPGA_PIXEL_CLOCK:.2f}x | "
+            f"{ours / theirs:.2f}x |"
+        )
+        targets.append(
+            f"- {frame}: {rate:,.0f} Mpx/s, target >= 330 (2x the FPGA): "
+            f"**{_verdict(rate, 330, at_least=True)}**; {ours / theirs:.2f}x the OpenCV chain's "
+            f"time, target <= 2x: **{_verdict(ours / theirs, 2.0)}**"
+        )
+    return [*lines, "", "Targets:", "", *targets]
+
+
 def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], dict]:
     """Wall and kernel ns per fovea-op, OpenCV ns per call, floor ns per fovea, machine info."""
     data = json.loads(path.read_text())
@@ -115,7 +159,7 @@ def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], 
     floor: dict[int, float] = {}
     for entry in data["benchmarks"]:
         info = entry["extra_info"]
-        if info["kind"] not in ("foveacl", "opencv", "floor"):
+        if info["kind"] not in ("foveacl", "opencv", "floor") or "launches" not in info:
             continue
         per_fovea = 1e9 / (info["launches"] * info["batch"])
         if info["kind"] == "foveacl":
@@ -265,7 +309,8 @@ def main(argv: list[str]) -> int:
         return 1
     runs, op_cost = load_softcore(Path(argv[1]))
     text = render(wall, kernel, opencv, floor, machine)
-    Path(argv[2]).write_text(text + "\n".join(render_softcore(runs, op_cost)) + "\n")
+    sections = render_softcore(runs, op_cost) + render_preprocessor(Path(argv[1]))
+    Path(argv[2]).write_text(text + "\n".join(sections) + "\n")
     print(f"wrote {argv[2]}")
     return 0
 

@@ -51,6 +51,15 @@ class Placement:
         return Placement(self.foveas[:count], self.scores[:count])
 
 
+def window_sums(values: np.ndarray, y0: int, x0: int, rows: int, columns: int) -> np.ndarray:
+    """Sums of the 4 x 4-tile windows whose top-left corners are (y0 .. y0+rows-1, x0 ..)."""
+    block = values[y0 : y0 + rows + FOVEA_TILES - 1, x0 : x0 + columns + FOVEA_TILES - 1]
+    padded = np.zeros((rows + FOVEA_TILES - 1, columns + FOVEA_TILES - 1), np.int64)
+    padded[: block.shape[0], : block.shape[1]] = block
+    windows = np.lib.stride_tricks.sliding_window_view(padded, (FOVEA_TILES, FOVEA_TILES))
+    return windows.sum(axis=(2, 3))
+
+
 def place_foveas(
     tile_counts: np.ndarray, min_count: int = 1, limit: int | None = None
 ) -> Placement:
@@ -82,15 +91,14 @@ def place_foveas(
             break
         if not uncovered[ty, tx]:
             continue
-        best_key, best = None, (0, 0)
-        for y0 in range(min(max(ty - FOVEA_TILES + 1, 0), last_y), min(ty, last_y) + 1):
-            for x0 in range(min(max(tx - FOVEA_TILES + 1, 0), last_x), min(tx, last_x) + 1):
-                gained = uncovered[y0 : y0 + FOVEA_TILES, x0 : x0 + FOVEA_TILES].sum()
-                offset = abs(y0 + 1.5 - ty) + abs(x0 + 1.5 - tx)
-                key = (gained, -offset)
-                if best_key is None or key > best_key:
-                    best_key, best = key, (y0, x0)
-        y0, x0 = best
+        # the fovea positions containing the seed, and what each would cover
+        ys = np.arange(min(max(ty - FOVEA_TILES + 1, 0), last_y), min(ty, last_y) + 1)
+        xs = np.arange(min(max(tx - FOVEA_TILES + 1, 0), last_x), min(tx, last_x) + 1)
+        gained = window_sums(uncovered, ys[0], xs[0], len(ys), len(xs))
+        offset = np.abs(ys[:, None] + 1.5 - ty) + np.abs(xs[None, :] + 1.5 - tx)  # halves
+        key = gained * 64 - (offset * 2).astype(np.int64)  # most gained, then most central
+        row, column = np.unravel_index(np.argmax(key), key.shape)  # first best: top, left
+        y0, x0 = int(ys[row]), int(xs[column])
         uncovered[y0 : y0 + FOVEA_TILES, x0 : x0 + FOVEA_TILES] = 0
         foveas.append((x0 * TILE, y0 * TILE, FOVEA_TILES * TILE, FOVEA_TILES * TILE))
         scores.append(int(counts[y0 : y0 + FOVEA_TILES, x0 : x0 + FOVEA_TILES].sum()))

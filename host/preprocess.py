@@ -184,16 +184,9 @@ def contrast(
     return out[: target.height, : target.width]
 
 
-def _contrast_plane(
-    frame: DeviceFrame, kernel: np.ndarray, coefficients: cl.Buffer | None = None
-) -> cl.Buffer:
+def _contrast_plane(frame: DeviceFrame, kernel: np.ndarray) -> cl.Buffer:
+    """Run the contrast kernel, built for ``kernel``'s coefficients, into a new int16 plane."""
     device = frame.device
-    if coefficients is None:
-        coefficients = cl.Buffer(
-            device.context,
-            cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR,
-            hostbuf=np.ascontiguousarray(kernel, np.int16),
-        )
     plane = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 2 * frame.pitch * frame.rows)
     launch(
         device,
@@ -201,12 +194,17 @@ def _contrast_plane(
         frame.bands,
         frame.buffer,
         plane,
-        coefficients,
         frame.width,
         frame.height,
         frame.pitch,
+        defines=(contrast_define(kernel),),
     )
     return plane
+
+
+def contrast_define(kernel: np.ndarray) -> str:
+    """The build option that compiles a contrast kernel's coefficients into the program."""
+    return "-DCONTRAST_K=" + ",".join(str(int(k)) for k in np.asarray(kernel).ravel())
 
 
 def candidates(
@@ -383,6 +381,9 @@ class Preprocessor:
     adapt : bool
         Adapt g frame by frame.
     device : DeviceContext, optional
+        Where the preprocessor kernels run (the soft core's "preprocessor" unit, say).
+    dma_device : DeviceContext, optional
+        Another queue of the same context for the fovea DMA (the "dma" unit); default: device.
     """
 
     def __init__(
@@ -402,6 +403,7 @@ class Preprocessor:
         band: tuple[int, int] = (1, 10),
         adapt: bool = True,
         device: DeviceContext | None = None,
+        dma_device: DeviceContext | None = None,
     ) -> None:
         if method not in METHODS:
             raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
@@ -424,10 +426,7 @@ class Preprocessor:
         self.g = float(g)
         self.frame = DeviceFrame.allocate(width, height, device)
         self.device = self.frame.device
-        mf = cl.mem_flags
-        self._coefficients = cl.Buffer(
-            self.device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=self.kernel
-        )
+        self.dma = dma_device or self.device
 
     def run(self, frame: np.ndarray) -> Candidates:
         """Find the candidates of one frame and cut their foveas out on the device.
@@ -441,7 +440,7 @@ class Preprocessor:
         self.frame.upload(pixels)
         g = self.g
         if self.method == "density":
-            plane = _contrast_plane(self.frame, self.kernel, self._coefficients)
+            plane = _contrast_plane(self.frame, self.kernel)
             found = _binarised(
                 self.frame, ("preproc/candidates.cl", "preproc_candidates"), (), plane, self.a, g
             )
@@ -474,7 +473,7 @@ class Preprocessor:
         """The fovea DMA: one launch copies every fovea of the frame into a gray batch."""
         if not len(placement):
             return None
-        device, frame = self.device, self.frame
+        device, frame = self.dma, self.frame  # the frame is complete: its tile counts are read
         origins = np.ascontiguousarray(placement.foveas[:, :2], np.int32)
         mf = cl.mem_flags
         origin_buffer = cl.Buffer(device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=origins)
@@ -497,6 +496,12 @@ def _centroids(found: CandidateMask, placement: Placement) -> np.ndarray:
     """The centroid (x, y) of the candidate pixels inside each fovea."""
     positions = np.zeros((len(placement), 2))
     for index, (x, y, w, h) in enumerate(placement.foveas):
-        ys, xs = np.nonzero(found.region(x, y, w, h))
-        positions[index] = (x + xs.mean(), y + ys.mean()) if len(xs) else (x + w / 2, y + h / 2)
+        region = found.region(x, y, w, h)
+        columns, rows = region.sum(axis=0), region.sum(axis=1)
+        total = columns.sum()
+        positions[index] = (
+            (x + columns @ np.arange(len(columns)) / total, y + rows @ np.arange(len(rows)) / total)
+            if total
+            else (x + w / 2, y + h / 2)
+        )
     return positions

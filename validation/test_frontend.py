@@ -126,3 +126,16 @@ def test_bad_preprocessor_use():
         Preprocessor(64, 64, method="magic")
     with pytest.raises(ValueError, match=r"frame size: expected a positive width"):
         Preprocessor(0, 64)
+
+
+def test_preprocessor_and_dma_on_their_own_unit_queues(rng, device):
+    """As the soft core's "preprocessor" and "dma" units: two queues of one context."""
+    preprocessor_unit, dma_unit = device.with_queue(), device.with_queue()
+    frame, _ = sky_frame(rng, 240, 320)
+    found = Preprocessor(
+        320, 240, g=120.0, adapt=False, device=preprocessor_unit, dma_device=dma_unit
+    ).run(frame)
+    assert found.batch.device is dma_unit
+    padded = cv2.copyMakeBorder(frame, 0, 128, 0, 128, cv2.BORDER_REPLICATE).astype(np.float32)
+    for fovea, (x, y, w, h) in zip(found.batch.to_numpy(), found.foveas, strict=True):
+        np.testing.assert_array_equal(fovea, padded[y : y + h, x : x + w])

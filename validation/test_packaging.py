@@ -27,6 +27,9 @@ from host.scheduler import SoftCore
 core = SoftCore(x)
 report = core.run(load_program("paper"), "fused")
 assert report.ops("binary") == 2 * 50
+from host.preprocess import Preprocessor
+frame = np.random.default_rng(1).integers(0, 256, (100, 150)).astype(np.uint8)
+assert Preprocessor(150, 100, g=0.0, adapt=False).run(frame).batch.count >= 1
 print("installed kernels at", kernel_root())
 """
 
@@ -53,7 +56,9 @@ def test_wheel_installs_and_runs_an_op(tmp_path):
     (wheel,) = wheels.glob("foveacl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     for shipped in ("host/kernels/common/foveacl.h", "host/kernels/binary/erode.cl",
-                    "host/kernels/softcore/fused.cl", "host/programs/paper.fovea"):  # fmt: skip
+                    "host/kernels/softcore/fused.cl", "host/programs/paper.fovea",
+                    "host/kernels/preproc/frame.h", "host/kernels/preproc/contrast.cl",
+                    "host/kernels/dma/cutout.cl"):  # fmt: skip
         assert shipped in names, shipped
 
     venv = tmp_path / "venv"

@@ -149,3 +149,15 @@ def test_bad_adaptive_parameters():
         preprocess.adaptive_threshold(np.zeros((8, 8), np.uint8), 9)
     with pytest.raises(ValueError, match=r"constant: expected a finite number"):
         preprocess.adaptive_threshold(np.zeros((8, 8), np.uint8), 3, float("nan"))
+
+
+def test_the_kernel_files_default_contrast_mask_is_the_hosts():
+    """contrast.cl builds alone (an HLS port) with the same default mask the host passes."""
+    import re
+
+    from host.kernel_cache import kernel_root
+
+    text = (kernel_root() / "preproc" / "contrast.cl").read_text()
+    body = re.search(r"#define CONTRAST_K\s*\\\n(.*?)\n#endif", text, re.S).group(1)
+    values = [int(v) for v in re.sub(r"\\\n", " ", body).replace(" ", "").split(",")]
+    np.testing.assert_array_equal(np.array(values).reshape(7, 7), CENTRE_SURROUND)

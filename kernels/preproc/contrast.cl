@@ -6,10 +6,18 @@
  *
  * The coefficients K (row-major, 49 int16) come from the host, which checks that they sum to zero
  * and that the positive and the negative ones each sum to at most 128, so no partial sum leaves
- * the int16 range.  The default (host/preprocess.py) is a centre-surround mask that answers small
+ * the int16 range.  They are compiled in (-DCONTRAST_K=k0,k1,...,k48), as an FPGA bitstream has
+ * its mask in the logic: zero taps cost nothing and the multiplications fold into shifts.  The default (host/preprocess.py) is a centre-surround mask that answers small
  * dark objects on a brighter surround with a positive response.
  */
 #include "preproc/frame.h"
+
+#ifndef CONTRAST_K /* the default: host/preprocess.py's CENTRE_SURROUND */
+#define CONTRAST_K                                                                                  \
+    3, 3, 3, 3, 3, 3, 3, 3, 0, 0, 0, 0, 0, 3, 3, 0, -8, -8, -8, 0, 3, 3, 0, -8, -8, -8, 0, 3, 3, 0, \
+        -8, -8, -8, 0, 3, 3, 0, 0, 0, 0, 0, 3, 3, 3, 3, 3, 3, 3, 3
+#endif
+__constant short k[49] = {CONTRAST_K};
 
 /* acc += row KROW of the kernel applied to the seven taps */
 #define CONTRAST_ACCUMULATE(ACC, KROW)                                                              \
@@ -18,8 +26,7 @@
         ACC += (short16)(k[(KROW) * 7 + fcl_dx]) * taps.d[fcl_dx];
 
 FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
-                                       __global short *restrict contrast,
-                                       __constant const short *k, const int width,
+                                       __global short *restrict contrast, const int width,
                                        const int height, const int pitch) {
     const int y0 = (int)get_group_id(0) * BAND_ROWS;
     FCL_PIPELINE
