@@ -29,7 +29,6 @@ FCL_FOVEA_KERNEL void preproc_adaptive(__global const uchar *restrict frame,
     FCL_PIPELINE
     for (int x0 = 0; x0 < pitch; x0 += STRIP) {
         short16 h0 = 0, h1 = 0, h2 = 0, h3 = 0, h4 = 0, h5 = 0, h6 = 0, total = 0;
-        const short16 inside_x = STRIP_LANES < (short16)(width - x0);
         FCL_PIPELINE
         for (int r = y0 - 2 * ADAPTIVE_R; r < y0 + BAND_ROWS + ADAPTIVE_R; ++r) {
             __global const uchar *row = frame + FCL_CLAMP(r, 0, height - 1) * pitch;
@@ -42,28 +41,16 @@ FCL_FOVEA_KERNEL void preproc_adaptive(__global const uchar *restrict frame,
             /* a window of ADAPTIVE_BLOCK rows: the oldest leaves from position 7 - BLOCK */
             const short16 leaving = ADAPTIVE_BLOCK == 7 ? h0 : ADAPTIVE_BLOCK == 5 ? h2 : h4;
             total += h - leaving;
-            h0 = h1;
-            h1 = h2;
-            h2 = h3;
-            h3 = h4;
-            h4 = h5;
-            h5 = h6;
-            h6 = h;
+            WINDOW7_PUSH(h0, h1, h2, h3, h4, h5, h6, h)
             const int y = r - ADAPTIVE_R;
             if (y < y0) continue;
             const short16 pixel = strip_u8(frame + FCL_MIN(y, height - 1) * pitch, x0, width);
             const short16 mean =
                 (total * (short16)(2) + (short16)(ADAPTIVE_N)) / (short16)(2 * ADAPTIVE_N);
             const short16 above = pixel > mean - (short16)((short)delta);
-            short16 white = polarity ? ~above : above;
-            white &= inside_x & (short16)(y < height ? -1 : 0);
-            const uint bits = fcl_lanes_to_bits(FCL_CONVERT(white, int16));
-            mask[y * strips + x0 / STRIP] = (ushort)bits;
-            tile_count += FCL_POPCOUNT(bits);
+            const short16 white = (polarity ? ~above : above) & strip_inside(x0, y, width, height);
+            store_candidates(mask, y * strips + x0 / STRIP, FCL_CONVERT(white, int16), &tile_count);
         }
-        if (x0 % TILE == TILE - STRIP) {
-            tile_counts[band * tiles_x + x0 / TILE] = tile_count;
-            tile_count = 0;
-        }
+        flush_tile(tile_counts, band, tiles_x, x0, &tile_count);
     }
 }

@@ -35,7 +35,6 @@ FCL_FOVEA_KERNEL void preproc_candidates(__global const short *restrict contrast
     for (int x0 = 0; x0 < pitch; x0 += STRIP) {
         /* horizontal sums of the last seven rows, oldest first, and their total */
         int16 h0 = 0, h1 = 0, h2 = 0, h3 = 0, h4 = 0, h5 = 0, h6 = 0, total = 0;
-        const short16 inside_x = STRIP_LANES < (short16)(width - x0);
         FCL_PIPELINE
         for (int r = y0 - 2 * RADIUS; r < y0 + BAND_ROWS + RADIUS; ++r) {
             __global const short *row = contrast + FCL_CLAMP(r, 0, height - 1) * pitch;
@@ -44,26 +43,15 @@ FCL_FOVEA_KERNEL void preproc_candidates(__global const short *restrict contrast
                        strip_s16(row, x0 + STRIP, width), &taps);
             const int16 h = abs_sum7(&taps);
             total += h - h0;
-            h0 = h1;
-            h1 = h2;
-            h2 = h3;
-            h3 = h4;
-            h4 = h5;
-            h5 = h6;
-            h6 = h;
+            WINDOW7_PUSH(h0, h1, h2, h3, h4, h5, h6, h)
             const int y = r - RADIUS; /* the window now covers rows y-3 .. y+3 */
             if (y < y0) continue;
             const short16 c = *(__global const short16 *)(contrast + y * pitch + x0);
             const float16 level = a * (FCL_CONVERT(total, float16) / 49.0f) + g;
-            int16 white = FCL_CONVERT(c, float16) > level;
-            white &= FCL_CONVERT(inside_x, int16) & (int16)(y < height ? -1 : 0);
-            const uint bits = fcl_lanes_to_bits(white);
-            mask[y * strips + x0 / STRIP] = (ushort)bits;
-            tile_count += FCL_POPCOUNT(bits);
+            const int16 white = (FCL_CONVERT(c, float16) > level) &
+                                FCL_CONVERT(strip_inside(x0, y, width, height), int16);
+            store_candidates(mask, y * strips + x0 / STRIP, white, &tile_count);
         }
-        if (x0 % TILE == TILE - STRIP) { /* both strips of the tile are done */
-            tile_counts[band * tiles_x + x0 / TILE] = tile_count;
-            tile_count = 0;
-        }
+        flush_tile(tile_counts, band, tiles_x, x0, &tile_count);
     }
 }

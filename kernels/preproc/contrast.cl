@@ -47,13 +47,7 @@ FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
             CONTRAST_ACCUMULATE(a6, 0)
             const int y = r - RADIUS; /* a0 is complete */
             if (y >= y0) *(__global short16 *)(contrast + y * pitch + x0) = a0;
-            a0 = a1;
-            a1 = a2;
-            a2 = a3;
-            a3 = a4;
-            a4 = a5;
-            a5 = a6;
-            a6 = 0;
+            WINDOW7_PUSH(a0, a1, a2, a3, a4, a5, a6, 0)
         }
     }
 }

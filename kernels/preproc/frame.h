@@ -67,4 +67,38 @@ inline void strip_taps(const short16 left, const short16 centre, const short16 r
                            17, 18);
 }
 
+/* slide a 7-row window of per-row values: W0 (the oldest) leaves, ROW joins as the newest */
+#define WINDOW7_PUSH(W0, W1, W2, W3, W4, W5, W6, ROW)                                               \
+    {                                                                                               \
+        W0 = W1;                                                                                    \
+        W1 = W2;                                                                                    \
+        W2 = W3;                                                                                    \
+        W3 = W4;                                                                                    \
+        W4 = W5;                                                                                    \
+        W5 = W6;                                                                                    \
+        W6 = (ROW);                                                                                 \
+    }
+
+/* lanes of a strip of row y inside the real frame (-1) or in its padding (0) */
+inline short16 strip_inside(const int x0, const int y, const int width, const int height) {
+    return (STRIP_LANES < (short16)(width - x0)) & (short16)(y < height ? -1 : 0);
+}
+
+/* one strip's candidate lanes (-1 / 0) into the bit mask, counted into the tile's count */
+inline void store_candidates(__global ushort *mask, const int word, const int16 white,
+                             uint *tile_count) {
+    const uint bits = fcl_lanes_to_bits(white);
+    mask[word] = (ushort)bits;
+    *tile_count += FCL_POPCOUNT(bits);
+}
+
+/* after the second strip of a tile, write its count: tiles are 2 strips wide */
+inline void flush_tile(__global uint *tile_counts, const int band, const int tiles_x, const int x0,
+                       uint *tile_count) {
+    if (x0 % TILE == TILE - STRIP) {
+        tile_counts[band * tiles_x + x0 / TILE] = *tile_count;
+        *tile_count = 0;
+    }
+}
+
 #endif /* FOVEACL_PREPROC_FRAME_H */
