@@ -122,6 +122,14 @@ class DeviceFrame:
         )
         return cls(device, buffer, width, height, pitch, rows, staging)
 
+    @classmethod
+    def of(cls, frame: object, device: DeviceContext | None = None) -> DeviceFrame:
+        """Check ``frame`` (the module's input rule) and put it on the device."""
+        pixels = check_frame(frame)
+        target = cls.allocate(pixels.shape[1], pixels.shape[0], device)
+        target.upload(pixels)
+        return target
+
     def upload(self, frame: np.ndarray) -> None:
         """Copy a checked (H, W) uint8 frame of this size into the buffer."""
         if frame.shape != (self.height, self.width):
@@ -174,9 +182,7 @@ def contrast(
 
     Equal to ``cv2.filter2D(frame, cv2.CV_16S, kernel, borderType=cv2.BORDER_REPLICATE)``.
     """
-    pixels = check_frame(frame)
-    target = DeviceFrame.allocate(pixels.shape[1], pixels.shape[0], device)
-    target.upload(pixels)
+    target = DeviceFrame.of(frame, device)
     plane = _contrast_plane(target, check_contrast_kernel(kernel))
     out = np.empty((target.rows, target.pitch), np.int16)
     cl.enqueue_copy(target.device.queue, out, plane)
@@ -228,12 +234,14 @@ def candidates(
     kernel : numpy.ndarray
         The contrast kernel.
     """
-    pixels = check_frame(frame)
-    target = DeviceFrame.allocate(pixels.shape[1], pixels.shape[0], device)
-    target.upload(pixels)
-    plane = _contrast_plane(target, check_contrast_kernel(kernel))
+    return density_candidates(DeviceFrame.of(frame, device), check_contrast_kernel(kernel), a, g)
+
+
+def density_candidates(frame: DeviceFrame, kernel: np.ndarray, a: float, g: float) -> CandidateMask:
+    """:func:`candidates` of a frame already on the device, with a checked kernel."""
+    plane = _contrast_plane(frame, kernel)
     return _binarised(
-        target, ("preproc/candidates.cl", "preproc_candidates"), (), plane, float(a), float(g)
+        frame, ("preproc/candidates.cl", "preproc_candidates"), (), plane, float(a), float(g)
     )
 
 
@@ -260,19 +268,28 @@ def adaptive_threshold(
     invert : bool
         Candidates are the pixels at or below mean - constant (dark objects).
     """
+    check_adaptive(block, constant)
+    return adaptive_candidates(DeviceFrame.of(frame, device), block, constant, invert)
+
+
+def check_adaptive(block: int, constant: float) -> None:
+    """Reject an adaptive-threshold neighbourhood or constant the FPGA does not offer."""
     if block not in ADAPTIVE_BLOCKS:
         raise ValueError(f"block: expected one of {ADAPTIVE_BLOCKS}, got {block!r}")
     if not np.isfinite(constant):
         raise ValueError(f"constant: expected a finite number, got {constant}")
-    pixels = check_frame(frame)
-    target = DeviceFrame.allocate(pixels.shape[1], pixels.shape[0], device)
-    target.upload(pixels)
+
+
+def adaptive_candidates(
+    frame: DeviceFrame, block: int, constant: float, invert: bool
+) -> CandidateMask:
+    """:func:`adaptive_threshold` of a frame already on the device, with checked parameters."""
     delta = int(np.floor(constant) if invert else np.ceil(constant))  # as OpenCV rounds it
     return _binarised(
-        target,
+        frame,
         ("preproc/adaptive.cl", "preproc_adaptive"),
         (f"-DADAPTIVE_BLOCK={block}",),
-        target.buffer,
+        frame.buffer,
         delta,
         int(invert),
     )
@@ -411,8 +428,7 @@ class Preprocessor:
             raise ValueError(
                 f"frame size: expected a positive width and height, got {width}x{height}"
             )
-        if block not in ADAPTIVE_BLOCKS:
-            raise ValueError(f"block: expected one of {ADAPTIVE_BLOCKS}, got {block!r}")
+        check_adaptive(block, constant)
         if max_foveas < 0:
             raise ValueError(f"max_foveas: expected 0 or more, got {max_foveas}")
         self.method = method
@@ -440,20 +456,9 @@ class Preprocessor:
         self.frame.upload(pixels)
         g = self.g
         if self.method == "density":
-            plane = _contrast_plane(self.frame, self.kernel)
-            found = _binarised(
-                self.frame, ("preproc/candidates.cl", "preproc_candidates"), (), plane, self.a, g
-            )
+            found = density_candidates(self.frame, self.kernel, self.a, g)
         else:
-            delta = int(np.floor(self.constant) if self.invert else np.ceil(self.constant))
-            found = _binarised(
-                self.frame,
-                ("preproc/adaptive.cl", "preproc_adaptive"),
-                (f"-DADAPTIVE_BLOCK={self.block}",),
-                self.frame.buffer,
-                delta,
-                int(self.invert),
-            )
+            found = adaptive_candidates(self.frame, self.block, self.constant, self.invert)
         placement = place_foveas(found.tile_counts, self.min_count, self.placement_limit)
         chosen = placement.first(self.max_foveas)
         if self.adaptation is not None and self.method == "density":
