@@ -78,6 +78,10 @@ class FpgaModel:
     def binary_op_seconds(self) -> float:
         return self.binary_op_cycles / self.binary_unit_hz
 
+    def op_seconds(self, unit: str) -> float:
+        """Time of one op of ``unit`` ("gray" or "binary") on one fovea."""
+        return {"gray": self.gray_op_seconds, "binary": self.binary_op_seconds}[unit]
+
     @property
     def issue_seconds(self) -> float:
         """Soft-core time to issue one instruction."""

@@ -442,8 +442,9 @@ class SoftCore:
             foveas = int(runs_out[:, index].sum())
             issues = int(runs_out[:, index].max())
             unit = instruction.op.unit
-            per_op = {"gray": self.model.gray_op_seconds, "binary": self.model.binary_op_seconds}
-            fpga_ns = (foveas * per_op[unit] + issues * self.model.issue_seconds) * 1e9
+            fpga_ns = (
+                foveas * self.model.op_seconds(unit) + issues * self.model.issue_seconds
+            ) * 1e9
             report.steps.append(Executed(index, instruction, foveas, fpga_ns))
         return report
 
@@ -490,9 +491,8 @@ class SoftCore:
         model = self.model
         unit_name = instruction.op.unit
         unit = self.units[unit_name]
-        unit_seconds = {"gray": model.gray_op_seconds, "binary": model.binary_op_seconds}
         foveas = int(running.sum())
-        fpga_ns = (foveas * unit_seconds[unit_name] + model.issue_seconds) * 1e9
+        fpga_ns = (foveas * model.op_seconds(unit_name) + model.issue_seconds) * 1e9
         executed = Executed(index, instruction, foveas, fpga_ns)
         report.steps.append(executed)
         sources = [self.slot(name) for name in instruction.source_slots()]
