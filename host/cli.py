@@ -6,6 +6,7 @@ Sub-commands:
   budget    a stream's frame budget for a fovea program: the FPGA model beside this device
   run       run a fovea program on saved foveas and store every slot and flag
   trace     a Chrome / Perfetto trace of a program over several frames, model beside device
+  simulate  render an encounter (or a suite of them) with ground truth
 """
 
 from __future__ import annotations
@@ -123,6 +124,33 @@ def _trace(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate(args: argparse.Namespace) -> int:
+    from host.sim.geometry import Encounter
+    from host.sim.sequence import Camera, Scenario, render
+    from host.sim.suite import render_suite
+
+    camera = Camera(args.width, args.height, args.deg_per_px)
+    if args.suite:
+        overrides = {"camera": camera, "fps": args.fps}
+        if args.frames:
+            overrides["frames"] = args.frames
+        folders = render_suite(args.suite, args.out, **overrides)
+        print(f"rendered {len(folders)} encounters of suite {args.suite!r} into {args.out}")
+        return 0
+    encounter = Encounter(args.geometry, args.range, args.closing_speed, args.own_speed)
+    scenario = Scenario(
+        encounter, args.sky, args.seed, camera, args.fps, args.frames, args.end_range,
+        args.terrain, args.jpeg,
+    )  # fmt: skip
+    meta = render(scenario, args.out)
+    shown = sum(frame["visible"] for frame in meta["frames"])
+    print(
+        f"rendered {len(meta['frames'])} frames ({shown} with the intruder in view) from "
+        f"{meta['frames'][0]['range']:.0f} m to {meta['frames'][-1]['range']:.0f} m into {args.out}"
+    )
+    return 0
+
+
 def _write_atomically(path: str, write) -> None:
     """Write a file whole or not at all: into a temporary file beside it, then rename."""
     import os
@@ -197,6 +225,28 @@ def build_parser() -> argparse.ArgumentParser:
     trace.add_argument("--out", required=True, help="trace JSON file")
     trace.add_argument("--device", metavar="SPEC")
     trace.set_defaults(handler=_trace)
+
+    from host.sim.geometry import GEOMETRIES
+    from host.sim.sky import SKIES
+
+    simulate = commands.add_parser("simulate", help="render an encounter with ground truth")
+    simulate.add_argument("--out", required=True, help="folder for img/, gt/gt.txt, meta.json")
+    simulate.add_argument("--suite", choices=["standard"], help="render a whole suite instead")
+    simulate.add_argument("--geometry", choices=sorted(GEOMETRIES), default="headon")
+    simulate.add_argument("--sky", choices=SKIES, default="cumulus")
+    simulate.add_argument("--seed", type=int, default=0)
+    simulate.add_argument("--range", type=float, default=3200.0, help="start range, m")
+    simulate.add_argument("--end-range", type=float, default=450.0, help="last range, m")
+    simulate.add_argument("--closing-speed", type=float, default=100.0, help="m/s")
+    simulate.add_argument("--own-speed", type=float, default=40.0, help="m/s")
+    simulate.add_argument("--width", type=_positive_int, default=960)
+    simulate.add_argument("--height", type=_positive_int, default=1280)
+    simulate.add_argument("--deg-per-px", type=float, default=0.05)
+    simulate.add_argument("--fps", type=float, default=20.0)
+    simulate.add_argument("--frames", type=_positive_int, help="frame count (default: to end)")
+    simulate.add_argument("--terrain", action="store_true", help="ground below the horizon")
+    simulate.add_argument("--jpeg", type=int, metavar="QUALITY", help="lossy compression")
+    simulate.set_defaults(handler=_simulate)
     return parser
 
 

@@ -1,0 +1,42 @@
+"""The built-in scenario suite: encounters across geometries and backgrounds.
+
+``standard``: 3 geometries (head-on, crossing from the left, converging from above) x 4 skies
+(clear, cumulus, broken cloud with many edges, overcast) = 12 encounters, each starting at
+3200 m and ending inside 500 m at 100 m/s closing, with terrain below the horizon for the
+converging ones.  Sub-folder names are ``GEOMETRY-SKY``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from host.sim.geometry import Encounter
+from host.sim.sequence import Scenario, render
+
+SUITES = {
+    "standard": [
+        Scenario(Encounter(geometry), sky=sky, seed=seed, terrain=geometry.startswith("conv"))
+        for seed, (geometry, sky) in enumerate(
+            (g, s)
+            for g in ("headon", "crossing-left", "converging-above")
+            for s in ("clear", "cumulus", "broken", "overcast")
+        )
+    ]
+}
+
+
+def render_suite(name: str, out: str | Path, **overrides: object) -> list[Path]:
+    """Render every scenario of suite ``name`` into ``out/GEOMETRY-SKY``; return the folders.
+
+    ``overrides`` replace scenario fields (``fps``, ``camera``, ``frames``...) for all of them.
+    """
+    if name not in SUITES:
+        raise ValueError(f"suite: expected one of {', '.join(SUITES)}, got {name!r}")
+    folders = []
+    for scenario in SUITES[name]:
+        scenario = replace(scenario, **overrides)
+        folder = Path(out) / f"{scenario.encounter.geometry}-{scenario.sky}"
+        render(scenario, folder)
+        folders.append(folder)
+    return folders
