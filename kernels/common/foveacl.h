@@ -12,7 +12,8 @@
  * work-item processes one fovea, sweeping its rows in a loop with fixed bounds.  That is the style
  * that FPGA OpenCL compilers (AMD Vitis, Intel FPGA SDK) pipeline best, and on a CPU device (PoCL) it
  * lets the compiler keep the line buffer in vector registers and L1.  The launch is always
- * global = (N), local = (1) for a batch of N foveas: work-group g is fovea g.
+ * global = (N), local = (1): work-group g is fovea g (for the full-frame preprocessor, band g of
+ * 32 rows; see preproc/frame.h).
  *
  * Portability profiles.  The pragmas an HLS compiler needs are macros that expand to nothing on
  * ordinary OpenCL devices (PoCL, GPUs):
