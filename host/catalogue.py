@@ -108,10 +108,6 @@ def _reconstruct_fpga(model: FpgaModel, samples: SampleFoveas) -> float:
     return float(steps.mean()) * model.binary_op_seconds
 
 
-def _pack_fpga(model: FpgaModel, _samples: SampleFoveas) -> float:
-    return model.dma_seconds(128 * 128)  # one byte per pixel into the binary memory
-
-
 def _one(function: Callable[..., object], *arrays: np.ndarray) -> Callable[[], object]:
     first = [a[0] if isinstance(a, np.ndarray) else a for a in arrays]
     return lambda: function(*first)
