@@ -12,10 +12,19 @@ $(INSTALLED): setup.cfg pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	touch $(INSTALLED)
 
+DEMO := demo
+
+# a head-on encounter against cumulus, simulated, detected, scored; then the frame budget
 demo: $(INSTALLED)
 	$(BIN)/foveacl devices
-	$(BIN)/foveacl ops
-	$(BIN)/foveacl budget --stream 3x1920x1080@16.6 --program paper
+	$(BIN)/foveacl simulate --geometry headon --sky cumulus --seed 3 --out $(DEMO)/encounter
+	mkdir -p $(DEMO)/tracks
+	$(BIN)/foveacl detect $(DEMO)/encounter/img --out $(DEMO)/tracks/encounter.txt \
+		--overlay $(DEMO)/overlay.mp4 --contact-sheet $(DEMO)/contact-sheet.png \
+		--report $(DEMO)/report.json
+	$(BIN)/foveacl evaluate $(DEMO)/encounter --results $(DEMO)/tracks --out $(DEMO)/evaluation
+	$(BIN)/foveacl budget --stream 960x1280@20 --program detect
+	@echo "demo: overlay $(DEMO)/overlay.mp4, contact sheet $(DEMO)/contact-sheet.png, plots in $(DEMO)/evaluation"
 
 test: $(INSTALLED)
 	$(BIN)/python -m pytest
@@ -28,4 +37,4 @@ lint: $(INSTALLED)
 	$(BIN)/ruff check .
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info .pytest_cache .hypothesis .benchmarks
+	rm -rf $(VENV) $(DEMO) build dist *.egg-info .pytest_cache .hypothesis .benchmarks

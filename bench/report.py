@@ -21,6 +21,7 @@ import pyopencl as cl
 from host import default_device
 from host.catalogue import OPS
 from host.fpga_model import FpgaModel, Stream, frame_budget
+from host.isa import load_program
 from host.samples import sample_foveas
 
 COMMAND = "make bench"
@@ -148,6 +149,71 @@ def render_preprocessor(path: Path) -> list[str]:
             f"time, target <= 2x: **{_verdict(ours / theirs, 2.0)}**"
         )
     return [*lines, "", "Targets:", "", *targets]
+
+
+PAPER_FPS = 20.0
+"""The paper's mosaic rate: 4650 x 1280 at 20 frames per second, 120 MB/s."""
+
+
+def render_pipeline(path: Path) -> list[str]:
+    """The detector section: frames per second of the whole pipeline, and where the time goes."""
+    runs = {}
+    for entry in json.loads(path.read_text())["benchmarks"]:
+        info = entry["extra_info"]
+        if info["kind"] == "pipeline":
+            runs[info["detector"]] = (entry["stats"]["min"] / info["frames"], info)
+    if not runs:
+        return []
+    program = load_program("detect")
+    gray_ops = sum(i.op.unit == "gray" for i in program)
+    binary_ops = sum(i.op.unit == "binary" for i in program)
+    model = FpgaModel()
+    budget = frame_budget(model, Stream.parse("4650x1280@20"), gray_ops, binary_ops)
+    lines = [
+        "",
+        "## Detector pipeline: 4650 x 1280 mosaic frames, end to end",
+        "",
+        "Preprocessing, fovea DMA, the fused `detect` program (up to 45 foveas), labelling, the "
+        "cloud-edge probe and the tracker, per frame, frames in memory (decoding excluded); the "
+        "CMO baseline does its whole filter in OpenCV on the same frames and shares the tracker. "
+        "Best of 3 rounds of 12 frames.",
+        "",
+        "| detector | ms/frame | frames/s | vs the paper's 20 frames/s | MB/s of mosaic |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    pixels = 4650 * 1280
+    for name, (seconds, _info) in sorted(runs.items()):
+        fps = 1 / seconds
+        lines.append(
+            f"| {name} | {seconds * 1e3:,.1f} | {fps:,.1f} | {fps / PAPER_FPS:.2f}x | "
+            f"{fps * pixels / 1e6:,.0f} |"
+        )
+    lines += [
+        "",
+        f"FPGA budget model for the same program ({gray_ops} gray, {binary_ops} binary ops a "
+        f"fovea): {model.fovea_seconds(gray_ops, binary_ops) * 1e6:,.0f} us a fovea on the busier "
+        f"unit, {budget.foveas_per_frame} foveas in a 50 ms frame of the mosaic at 20 frames/s.",
+    ]
+    if "foveacl" in runs:
+        seconds, info = runs["foveacl"]
+        stages = info["stage_seconds_per_frame"]
+        total = sum(stages.values())
+        lines += ["", "Where foveacl's time goes (last round, ms a frame):", "",
+                  "| stage | ms/frame | share |", "|---|---:|---:|"]  # fmt: skip
+        for stage, stage_seconds in stages.items():
+            lines.append(f"| {stage} | {stage_seconds * 1e3:,.2f} | {stage_seconds / total:.0%} |")
+        fps = 1 / seconds
+        lines += [
+            "",
+            "Targets:",
+            "",
+            f"- {fps:,.1f} frames/s, target >= 20 (the paper's data rate): "
+            f"**{_verdict(fps, 20, at_least=True)}**; aim 40: "
+            f"**{_verdict(fps, 40, at_least=True)}**",
+        ]
+        if "cmo" in runs:
+            lines.append(f"- {runs['cmo'][0] / seconds:.2f}x the CMO baseline's frame rate")
+    return lines
 
 
 def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], dict]:
@@ -309,7 +375,11 @@ def main(argv: list[str]) -> int:
         return 1
     runs, op_cost = load_softcore(Path(argv[1]))
     text = render(wall, kernel, opencv, floor, machine)
-    sections = render_softcore(runs, op_cost) + render_preprocessor(Path(argv[1]))
+    sections = (
+        render_softcore(runs, op_cost)
+        + render_preprocessor(Path(argv[1]))
+        + render_pipeline(Path(argv[1]))
+    )
     Path(argv[2]).write_text(text + "\n".join(sections) + "\n")
     print(f"wrote {argv[2]}")
     return 0

@@ -7,11 +7,14 @@ Sub-commands:
   run       run a fovea program on saved foveas and store every slot and flag
   trace     a Chrome / Perfetto trace of a program over several frames, model beside device
   simulate  render an encounter (or a suite of them) with ground truth
+  detect    detect and track intruders in a video or an image folder
+  evaluate  score a detector's parameter sweep, or result files, against ground truth
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import sys
 from collections.abc import Sequence
@@ -19,6 +22,7 @@ from dataclasses import asdict
 
 from host.device import list_devices, open_device
 from host.errors import FoveaclError
+from host.files import write_atomically
 
 
 def _devices(args: argparse.Namespace) -> int:
@@ -94,7 +98,9 @@ def _run(args: argparse.Namespace) -> int:
         for name in ("white", "black", "change"):
             arrays[f"flags_{slot}_{name}"] = getattr(flags, name)
     arrays["skipped"] = report.skipped
-    _write_atomically(args.out, lambda handle: np.savez_compressed(handle, **arrays))
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    write_atomically(args.out, buffer.getvalue())
     print(
         f"ran {len(program)} instructions on {core.count} foveas ({args.mode}): "
         f"{report.ops('gray')} gray and {report.ops('binary')} binary fovea-ops, "
@@ -116,7 +122,7 @@ def _trace(args: argparse.Namespace) -> int:
     )  # fmt: skip
     frames = [sample_foveas(args.foveas, seed=frame).gray for frame in range(args.frames)]
     document = trace(scheduler, frames)
-    _write_atomically(args.out, lambda handle: handle.write(json.dumps(document).encode()))
+    write_atomically(args.out, json.dumps(document).encode())
     print(
         f"traced {args.frames} frames of {args.foveas} foveas ({len(document['traceEvents'])} "
         f"events, {scheduler.overruns} overruns); open {args.out} in ui.perfetto.dev"
@@ -149,22 +155,6 @@ def _simulate(args: argparse.Namespace) -> int:
         f"{meta['frames'][0]['range']:.0f} m to {meta['frames'][-1]['range']:.0f} m into {args.out}"
     )
     return 0
-
-
-def _write_atomically(path: str, write) -> None:
-    """Write a file whole or not at all: into a temporary file beside it, then rename."""
-    import os
-    import tempfile
-
-    folder = os.path.dirname(os.path.abspath(path))
-    descriptor, temporary = tempfile.mkstemp(dir=folder, suffix=".partial")
-    try:
-        with os.fdopen(descriptor, "wb") as handle:
-            write(handle)
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
 
 
 def _positive_int(text: str) -> int:
@@ -247,6 +237,12 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--terrain", action="store_true", help="ground below the horizon")
     simulate.add_argument("--jpeg", type=int, metavar="QUALITY", help="lossy compression")
     simulate.set_defaults(handler=_simulate)
+
+    from host.detect_command import add_parser as add_detect
+    from host.evaluation.cli import add_parser as add_evaluate
+
+    add_detect(commands)
+    add_evaluate(commands)
     return parser
 
 

@@ -13,6 +13,7 @@ import cv2
 import numpy as np
 from skimage.morphology import reconstruction
 
+from host.cloud_edge import RING_POINTS
 from host.gray import EDGE_KERNELS, LAPLACIAN
 
 SQUARE = np.ones((3, 3), np.uint8)
@@ -89,3 +90,33 @@ def reconstruction_iterations(marker: np.ndarray, mask: np.ndarray) -> np.ndarra
             current, steps = grown, steps + 1
 
     return np.array([one(s, m) for s, m in zip(marker, mask, strict=True)])
+
+
+def ring_probe(frame: np.ndarray, probes: np.ndarray) -> np.ndarray:
+    """The circle statistics of ``kernels/dma/ring_probe.cl``, in the kernel's float32 order."""
+    angles = 2 * np.pi * np.arange(RING_POINTS) / RING_POINTS
+    cos = np.cos(angles).astype(np.float32)
+    sin = np.sin(angles).astype(np.float32)
+    frame = np.asarray(frame).astype(np.float32)
+
+    def pixel(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        column = np.clip(np.floor(u + np.float32(0.5)).astype(int), 0, frame.shape[1] - 1)
+        row = np.clip(np.floor(v + np.float32(0.5)).astype(int), 0, frame.shape[0] - 1)
+        return frame[row, column]
+
+    result = np.zeros((len(probes), 4), np.float32)
+    offsets = np.arange(-1, 2, dtype=np.float32)
+    for index, (cx, cy, radius) in enumerate(np.asarray(probes, np.float32)):
+        ring = pixel(cx + radius * cos, cy - radius * sin)
+        total = np.float32(0)
+        for value in ring:  # sequential float32 sums, as the kernel adds
+            total = np.float32(total + value)
+        mean = np.float32(total / np.float32(RING_POINTS))
+        squares = np.float32(0)
+        for value in ring:
+            deviation = np.float32(value - mean)
+            squares = np.float32(squares + np.float32(deviation * deviation))
+        centre = pixel(cx + offsets[None, :], cy + offsets[:, None])
+        deviation = np.sqrt(squares / np.float32(RING_POINTS))
+        result[index] = (mean, deviation, centre.min(), centre.max())
+    return result

@@ -12,6 +12,7 @@ import sys
 import numpy as np
 
 from host import BinaryBatch, GrayBatch, binary, default_device, gray, preprocess, reference
+from host.cloud_edge import ring_probe
 from host.isa import assemble
 from host.placement import place_foveas
 from host.scheduler import SoftCore
@@ -98,6 +99,7 @@ def main() -> int:
     a = rng.random((2, 128, 128)) < 0.5
     b = rng.random((2, 128, 128)) < 0.6
     frame = rng.integers(0, 256, (45, 70), dtype=np.uint8)
+    probes = np.array([[35, 22, 6], [2.5, 44.5, 9], [69.2, 7.7, 3.5]], np.float32)
     marker = np.zeros_like(a)
     marker[:, 60:64, 60:64] = True
     g, g2 = GrayBatch.from_numpy(x), GrayBatch.from_numpy(y)
@@ -132,6 +134,10 @@ def main() -> int:
         "xor": (lambda: binary.logic_xor(p, q), lambda: a ^ b),
         "not": (lambda: binary.logic_not(p), lambda: ~a),
         "pack/unpack": (lambda: binary.pack(a), lambda: a),
+        "ring_probe": (
+            lambda: _Result(ring_probe(preprocess.DeviceFrame.of(frame), probes)),
+            lambda: reference.ring_probe(frame, probes),
+        ),
         "fused program": (lambda: fused(x), lambda: fused_reference(x)),
         "preprocessor": (lambda: preprocessed(frame), lambda: preprocessed_reference(frame)),
         "active foveas": (

@@ -104,9 +104,10 @@
 #define FCL_POPCOUNT(x) popcount((uint)(x))
 #endif
 
-/* Integer min / clamp as plain expressions: some OpenCL CPU runtimes (PoCL 3) call their min()
+/* Min / max / clamp as plain expressions: some OpenCL CPU runtimes (PoCL 3) call their min()
  * and clamp() builtins out of line, which costs a spill of the whole window per call. */
 #define FCL_MIN(a, b) ((a) < (b) ? (a) : (b))
+#define FCL_MAX(a, b) ((a) > (b) ? (a) : (b))
 #define FCL_CLAMP(x, lo, hi) ((x) < (lo) ? (lo) : (x) > (hi) ? (hi) : (x))
 
 /* ---- fovea geometry ------------------------------------------------------------------------- */

@@ -1,0 +1,68 @@
+"""The whole detector per 4650 x 1280 mosaic frame, beside the CMO baseline in OpenCV, in one run.
+
+The frames: the paper's 5-camera rig, a head-on intruder at 2500 m in the centre camera against
+cumulus, the other cameras broken cloud, clear sky, overcast and cumulus (different seeds), each
+simulated and stitched with :meth:`host.rig.CameraRig.build_mosaic`.  Each round runs a fresh
+pipeline over the sequence (decoding excluded: the frames are in memory), so the global adaptation
+starts from its default as it would in flight.  ``bench/report.py`` turns the times into frames per
+second beside the paper's 20 frames per second (120 MB/s of mosaic) and the FPGA budget model.
+"""
+
+from __future__ import annotations
+
+import functools
+import tempfile
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from host.pipeline import Pipeline
+from host.rig import PAPER_RIG
+from host.sim.geometry import Encounter
+from host.sim.sequence import Scenario, render
+
+FRAMES = 12
+ROUNDS = 3
+SKIES = ("broken", "clear", "cumulus", "overcast", "cumulus")
+
+
+@functools.cache
+def mosaic_sequence() -> tuple[np.ndarray, ...]:
+    """FRAMES mosaics of the paper's rig, the intruder in camera 2."""
+    cameras = []
+    with tempfile.TemporaryDirectory() as folder:
+        for index, sky in enumerate(SKIES):
+            out = Path(folder) / str(index)
+            render(Scenario(Encounter("headon", 2500), sky, seed=20 + index, frames=FRAMES), out)
+            cameras.append(
+                [cv2.imread(str(p), cv2.IMREAD_GRAYSCALE) for p in sorted(out.glob("img/*"))]
+            )
+    return tuple(PAPER_RIG.build_mosaic(list(frames)) for frames in zip(*cameras, strict=True))
+
+
+@pytest.mark.parametrize("detector", ["foveacl", "cmo"])
+def test_detector_pipeline_on_the_mosaic(benchmark, device, detector):
+    frames = mosaic_sequence()
+    height, width = frames[0].shape
+    pipelines = []
+
+    def fresh():
+        pipelines.append(Pipeline(width, height, detector=detector, rig=PAPER_RIG))
+        return (pipelines[-1],), {}
+
+    def run(pipeline: Pipeline) -> int:
+        return sum(
+            len(pipeline.process(number, frame).tracks)
+            for number, frame in enumerate(frames, start=1)
+        )
+
+    benchmark.group = "detector pipeline 4650x1280"
+    benchmark.extra_info.update(kind="pipeline", detector=detector, frames=len(frames))
+    confirmed = benchmark.pedantic(run, setup=fresh, rounds=ROUNDS, warmup_rounds=1)
+    assert confirmed > 0, "the intruder was never confirmed: a benchmark of nothing"
+    stages = pipelines[-1].stage_seconds
+    benchmark.extra_info["stage_seconds_per_frame"] = {
+        stage: seconds / len(frames) for stage, seconds in stages.items()
+    }

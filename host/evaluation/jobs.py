@@ -1,0 +1,166 @@
+"""Jobs, one per sequence x parameter set, run in local worker processes or on a Dask cluster.
+
+A job runs the detector on one sequence with one parameter set (or takes a result file's rows),
+evaluates the rows and draws the sequence's overlay; it returns plain picklable data, and a job
+that raises returns its error message instead, so the other jobs finish.
+
+Where the jobs run:
+
+- ``workers=1``: one after the other in this process;
+- ``workers=N`` (default: the CPU count): N local worker processes, started with ``spawn`` (an
+  OpenCL platform and ``fork`` do not mix);
+- ``scheduler="tcp://HOST:PORT"``: the workers of that Dask distributed cluster; each opens its
+  own OpenCL device, and reads the frames from the same paths as this machine (a shared file
+  system); the ground truth and result rows travel with the jobs.
+
+A progress bar (tqdm, on stderr when it is a terminal) counts finished jobs.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+from host.evaluation.groundtruth import GroundTruth
+from host.evaluation.metrics import Rule, SequenceEvaluation, evaluate_sequence
+
+
+@dataclass(frozen=True)
+class Job:
+    """One sequence x parameter set.
+
+    ``detector`` None: evaluate the given ``rows`` (a result file's) instead of running one.
+    """
+
+    sequence: GroundTruth
+    set_name: str
+    detector: str | None
+    params: dict[str, object]
+    rows: np.ndarray | None
+    device: str | None
+    rule: Rule
+    overlay: bool
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a job returns: its evaluation, or the error that stopped it.
+
+    ``seconds`` is the job's wall time, ``detector_seconds`` the detector's own (decoding
+    excluded; 0 for result files), ``skipped`` the frames the detector could not use.
+    """
+
+    set_name: str
+    sequence: str
+    evaluation: SequenceEvaluation | None
+    error: str | None
+    seconds: float
+    detector_seconds: float
+    skipped: int
+    overlay: bytes | None
+
+
+def run_job(job: Job) -> Outcome:
+    """Run one job; an exception becomes the outcome's ``error``."""
+    started = time.perf_counter()
+    try:
+        rows, skipped, detector_seconds = job.rows, 0, 0.0
+        if job.detector is not None:
+            from host.pipeline import detect_sequence
+
+            result = detect_sequence(
+                job.sequence.images, detector=job.detector, params=job.params,
+                device=job.device, fps=job.sequence.fps,
+            )  # fmt: skip
+            rows, skipped, detector_seconds = result.rows, len(result.skipped), result.seconds
+        evaluation = evaluate_sequence(job.sequence, rows, job.rule)
+        overlay = None
+        if job.overlay and job.sequence.image_files:
+            from host.evaluation.plots import overlay_sheet
+
+            overlay = overlay_sheet(job.sequence, rows, evaluation)
+        error = None
+    except Exception as failure:
+        evaluation, overlay, skipped, detector_seconds = None, None, 0, 0.0
+        error = f"{type(failure).__name__}: {failure}"
+    seconds = time.perf_counter() - started
+    return Outcome(
+        job.set_name, job.sequence.name, evaluation, error, seconds, detector_seconds, skipped,
+        overlay,
+    )  # fmt: skip
+
+
+def _failed(job: Job, error: BaseException) -> Outcome:
+    """The outcome of a job whose worker failed (it died, or the result did not come back)."""
+    message = f"worker failed: {type(error).__name__}: {error}"
+    return Outcome(job.set_name, job.sequence.name, None, message, 0.0, 0.0, 0, None)
+
+
+def run_jobs(
+    jobs: Sequence[Job], *, workers: int | None = None, scheduler: str | None = None
+) -> list[Outcome]:
+    """Run every job; the outcomes come back in the jobs' order.
+
+    Raises
+    ------
+    ValueError
+        ``workers`` below 1, or a scheduler that cannot be reached.
+    """
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    if workers < 1:
+        raise ValueError(f"workers: expected at least 1, got {workers}")
+    if scheduler is not None:
+        finished = _on_cluster(jobs, scheduler)
+    elif workers == 1 or len(jobs) == 1:
+        finished = ((i, run_job(job)) for i, job in enumerate(jobs))
+    else:
+        finished = _in_processes(jobs, min(workers, len(jobs)))
+    outcomes: list[Outcome | None] = [None] * len(jobs)
+    bar = tqdm(total=len(jobs), unit="job", file=sys.stderr, disable=not sys.stderr.isatty())
+    with bar:
+        for index, outcome in finished:
+            outcomes[index] = outcome
+            bar.update()
+    return outcomes
+
+
+def _in_processes(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, Outcome]]:
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
+        yield from _collect(futures, jobs, as_completed)
+
+
+def _on_cluster(jobs: Sequence[Job], scheduler: str) -> Iterator[tuple[int, Outcome]]:
+    from distributed import Client
+    from distributed import as_completed as cluster_completed
+
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as error:  # ValueError: a malformed address
+        raise ValueError(f"--scheduler {scheduler}: cannot reach the cluster: {error}") from None
+    with client:
+        futures = client.map(run_job, list(jobs), pure=False)
+        yield from _collect(
+            {future: i for i, future in enumerate(futures)}, jobs, cluster_completed
+        )
+
+
+def _collect(
+    futures: dict, jobs: Sequence[Job], completed: Callable
+) -> Iterator[tuple[int, Outcome]]:
+    for future in completed(futures):
+        index = futures[future]
+        try:
+            outcome = future.result()
+        except Exception as error:
+            outcome = _failed(jobs[index], error)
+        yield index, outcome

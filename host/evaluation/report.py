@@ -1,0 +1,121 @@
+"""Writing the report folder; every file is written whole or not at all.
+
+Layout of ``OUT``:
+
+- ``summary.md``, ``summary.csv``: one row per parameter set (its grid values and totals), and
+  in the Markdown the failed jobs with their errors (also in ``failures.csv`` when there are any);
+- ``detection_rate_vs_range.png``, ``first_detection_range.png``, ``tradeoff.png``;
+- ``SET/metrics.md``, ``SET/metrics.csv``: one row per sequence and a ``total`` row;
+- ``SET/encounters.csv``: every encounter's first detection;
+- ``SET/params.json``: the parameters given to the detector;
+- ``SET/overlays/SEQUENCE.png``: each sequence's contact sheet.
+
+In the CSV files a missing value (a rate over nothing) is empty; in the Markdown it is ``n/a``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+from host.evaluation.plots import detection_rate_plot, first_detection_plot, tradeoff_plot
+from host.evaluation.tables import Report, SetReport
+from host.files import write_atomically
+
+
+def _text(value: object) -> str:
+    """A cell for Markdown."""
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "n/a"
+        return f"{value:.0f}" if abs(value) >= 100 else f"{value:.3f}"
+    return str(value).replace("|", "\\|")
+
+
+def markdown_table(rows: Sequence[dict[str, object]]) -> str:
+    """A GitHub-flavoured Markdown table of rows with the same keys."""
+    if not rows:
+        return "(no rows)\n"
+    headers = list(rows[0])
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(_text(row.get(h, "")) for h in headers) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def csv_table(rows: Sequence[dict[str, object]]) -> str:
+    """CSV of rows with the same keys; NaN is an empty cell."""
+    buffer = io.StringIO()
+    if rows:
+        writer = csv.DictWriter(buffer, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow(
+                {k: "" if isinstance(v, float) and math.isnan(v) else v for k, v in row.items()}
+            )
+    return buffer.getvalue()
+
+
+def _failures_section(failures: Sequence[tuple[str, ...]]) -> str:
+    if not failures:
+        return ""
+    lines = ["", f"## Failed jobs ({len(failures)})", ""]
+    lines += [f"- {' / '.join(where)}: {error}" for *where, error in failures]
+    return "\n".join(lines) + "\n"
+
+
+def _write_set(report: SetReport, folder: Path) -> list[Path]:
+    (folder / "overlays").mkdir(parents=True, exist_ok=True)
+    name = report.parameters.name
+    files = {
+        "metrics.md": f"# Parameter set {name}\n\n{markdown_table(report.rows)}"
+        + _failures_section(report.failures),
+        "metrics.csv": csv_table(report.rows),
+        "encounters.csv": csv_table([asdict(e) for e in report.encounters]),
+        "params.json": json.dumps(report.parameters.params, indent=1, default=str) + "\n",
+    }
+    written = []
+    for file, text in files.items():
+        write_atomically(folder / file, text.encode())
+        written.append(folder / file)
+    for outcome in report.outcomes:
+        if outcome.overlay is not None:
+            path = folder / "overlays" / f"{outcome.sequence}.png"
+            write_atomically(path, outcome.overlay)
+            written.append(path)
+    return written
+
+
+def write_reports(report: Report, out: str | Path, range_bin: float) -> list[Path]:
+    """Write every table and plot into the folder ``out`` (created); return the files."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for set_report in report.sets:
+        written += _write_set(set_report, out / set_report.parameters.name)
+    title = f"# Evaluation of {report.detector}" if report.detector else "# Evaluation of results"
+    baselines = [s.parameters.name for s in report.sets if s.parameters.detector]
+    if baselines:
+        title += f" beside {', '.join(baselines)}"
+    files = {
+        "summary.md": (
+            f"{title}\n\n{markdown_table(report.summary)}{_failures_section(report.failures)}"
+        ).encode(),
+        "summary.csv": csv_table(report.summary).encode(),
+        "detection_rate_vs_range.png": detection_rate_plot(report, range_bin),
+        "first_detection_range.png": first_detection_plot(report),
+        "tradeoff.png": tradeoff_plot(report),
+    }
+    if report.failures:
+        rows = [{"set": s, "sequence": q, "error": e} for s, q, e in report.failures]
+        files["failures.csv"] = csv_table(rows).encode()
+    else:
+        (out / "failures.csv").unlink(missing_ok=True)  # from an earlier run
+    for file, data in files.items():
+        write_atomically(out / file, data)
+        written.append(out / file)
+    return written

@@ -1,0 +1,296 @@
+"""The see-and-avoid pipeline: frames in, confirmed intruder tracks out.
+
+A :class:`Pipeline` joins a detector (``foveacl``: the fovea processors, or ``cmo``: the
+close-minus-open baseline) and the tracker.  Parameters are one flat namespace: every field of the
+detector's parameter class (:class:`host.detectors.fovea.FoveaParams` or
+:class:`host.detectors.cmo.CmoParams`) and of :class:`host.tracking.TrackerParams`; a parameter file
+is a TOML file of ``name = value`` lines (see :func:`load_params`).
+
+Output rows are MOTChallenge result rows ``frame,id,x,y,w,h,conf,-1,-1,-1``: frames from 1,
+``id`` the confirmed track's id, the pixel box of its detection (its predicted box while it
+coasts), one row per confirmed track per frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from host.detection import Detection
+from host.detectors.cmo import CmoDetector, CmoParams
+from host.detectors.fovea import FoveaDetector, FoveaParams
+from host.device import open_device
+from host.frames import FrameSource, Skip, open_frames
+from host.rig import CameraRig
+from host.tracking import Tracker, TrackerParams, TrackReport
+
+DETECTORS = ("foveacl", "cmo")
+"""Detector names, the default first."""
+
+_DETECTOR_PARAMS = {"foveacl": FoveaParams, "cmo": CmoParams}
+
+
+def _check_detector(name: str) -> type:
+    if name not in _DETECTOR_PARAMS:
+        raise ValueError(f"detector: expected one of {', '.join(DETECTORS)}, got {name!r}")
+    return _DETECTOR_PARAMS[name]
+
+
+def detector_defaults(name: str) -> dict[str, object]:
+    """Every tunable parameter of detector ``name`` (detector and tracker) with its default.
+
+    Raises
+    ------
+    ValueError
+        An unknown detector.
+    """
+    params = dataclasses.asdict(_check_detector(name)())
+    params.update(dataclasses.asdict(TrackerParams()))
+    return params
+
+
+def split_params(
+    name: str, params: Mapping[str, object] | None
+) -> tuple[FoveaParams | CmoParams, TrackerParams]:
+    """The detector's and the tracker's parameter objects from one flat mapping.
+
+    Raises
+    ------
+    ValueError
+        A name that is no parameter of this detector or the tracker, or a value of the wrong
+        type.
+    """
+    detector_class = _check_detector(name)
+    params = dict(params or {})
+    known = detector_defaults(name)
+    unknown = sorted(set(params) - set(known))
+    if unknown:
+        raise ValueError(
+            f"parameter {unknown[0]!r} does not exist for detector {name!r}; known: "
+            f"{', '.join(sorted(known))}"
+        )
+    for key, value in params.items():
+        default = known[key]
+        if isinstance(default, bool) != isinstance(value, bool) or not isinstance(
+            value, (type(default), int) if isinstance(default, float) else type(default)
+        ):
+            raise ValueError(
+                f"parameter {key!r}: expected a {type(default).__name__} like its default "
+                f"{default!r}, got {value!r}"
+            )
+        if isinstance(value, float) and not np.isfinite(value):
+            raise ValueError(f"parameter {key!r}: expected a finite number, got {value!r}")
+    tracker_names = {f.name for f in dataclasses.fields(TrackerParams)}
+    detector_values = {k: v for k, v in params.items() if k not in tracker_names}
+    tracker_values = {k: v for k, v in params.items() if k in tracker_names}
+    return detector_class(**detector_values), TrackerParams(**tracker_values)
+
+
+def load_params(path: str | Path) -> dict[str, object]:
+    """A parameter file: a TOML table of ``name = value`` (checked when a pipeline uses it).
+
+    Raises
+    ------
+    ValueError
+        The file is missing, is not TOML, or holds a table instead of a value.
+    """
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib
+    path = Path(path)
+    try:
+        params = tomllib.loads(path.read_text())
+    except OSError as error:
+        raise ValueError(f"{path}: cannot read the parameter file ({error.strerror})") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"{path}: not a TOML file: {error}") from None
+    tables = [key for key, value in params.items() if isinstance(value, dict)]
+    if tables:
+        raise ValueError(
+            f"{path}: a parameter file holds name = value lines only, found table [{tables[0]}]"
+        )
+    return params
+
+
+@dataclass
+class FrameResult:
+    """What the pipeline made of one frame."""
+
+    frame: int
+    detections: list[Detection]
+    tracks: list[TrackReport]
+
+
+class Pipeline:
+    """Detector and tracker for frames of one size.
+
+    Parameters
+    ----------
+    width, height : int
+        Frame size.
+    detector : str
+        One of :data:`DETECTORS`.
+    params : mapping, optional
+        Flat parameters (see the module docstring); unnamed ones keep their defaults.
+    device : str, optional
+        OpenCL device spec for the ``foveacl`` detector (default: PoCL's CPU).
+    rig : CameraRig, optional
+        Pixel to angle mapping; default: one camera of this size at 0.05 degrees a pixel.
+    fps : float
+        Frame rate of the input.
+
+    Attributes
+    ----------
+    stage_seconds : dict of str to float
+        Wall seconds per stage so far (the detector's stages, then ``tracking``).
+    """
+
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        *,
+        detector: str = "foveacl",
+        params: Mapping[str, object] | None = None,
+        device: str | None = None,
+        rig: CameraRig | None = None,
+        fps: float = 20.0,
+    ) -> None:
+        detector_params, tracker_params = split_params(detector, params)
+        self.rig = rig or CameraRig.single(width, height)
+        if (self.rig.mosaic_width, self.rig.mosaic_height) != (width, height):
+            raise ValueError(
+                f"rig: its mosaic is {self.rig.mosaic_width}x{self.rig.mosaic_height}, the frames "
+                f"are {width}x{height}"
+            )
+        if isinstance(detector_params, FoveaParams):
+            self.detector = FoveaDetector(width, height, detector_params, open_device(device))
+        else:
+            self.detector = CmoDetector(width, height, detector_params)
+        self.tracker = Tracker(self.rig, fps, tracker_params)
+        self.tracking_seconds = 0.0
+
+    @property
+    def stage_seconds(self) -> dict[str, float]:
+        return {**self.detector.stage_seconds, "tracking": self.tracking_seconds}
+
+    def process(self, frame_number: int, frame: np.ndarray) -> FrameResult:
+        """Detect and track in one frame (frame numbers from 1, increasing)."""
+        detections = self.detector.detect(frame)
+        start = time.perf_counter()
+        tracks = self.tracker.update(frame_number, detections)
+        self.tracking_seconds += time.perf_counter() - start
+        return FrameResult(frame_number, detections, tracks)
+
+
+def track_rows(tracks: list[TrackReport]) -> list[tuple[float, ...]]:
+    """MOTChallenge result rows of confirmed tracks."""
+    return [
+        (t.frame, t.track_id, t.x - t.width / 2, t.y - t.height / 2, t.width, t.height,
+         t.confidence, -1, -1, -1)
+        for t in tracks
+    ]  # fmt: skip
+
+
+@dataclass
+class SequenceResult:
+    """A whole input through the pipeline.
+
+    Attributes
+    ----------
+    rows : numpy.ndarray of float64, (N, 10)
+        MOTChallenge result rows (see the module docstring).
+    frames : int
+        Frames processed.
+    skipped : list of Skip
+        Frames not processed, with the reason.
+    seconds : float
+        Wall seconds of processing (decoding excluded).
+    stage_seconds : dict of str to float
+    fps : float
+        The input's frame rate.
+    detections : int
+        Detections before tracking, all frames.
+    tracks : list of TrackReport
+        Every confirmed track report, frame by frame.
+    """
+
+    rows: np.ndarray
+    frames: int
+    skipped: list[Skip]
+    seconds: float
+    stage_seconds: dict[str, float]
+    fps: float
+    detections: int = 0
+    tracks: list[TrackReport] = field(default_factory=list)
+
+
+def detect_sequence(
+    images: str | Path | FrameSource,
+    *,
+    detector: str = "foveacl",
+    params: Mapping[str, object] | None = None,
+    device: str | None = None,
+    fps: float | None = None,
+    rig: CameraRig | None = None,
+    on_frame=None,
+) -> SequenceResult:
+    """Run the pipeline over a video file or an image folder.
+
+    Parameters
+    ----------
+    images : str, Path or FrameSource
+        A video file, or a folder of image files taken in name order, or one opened already.
+    detector, params, device, rig
+        See :class:`Pipeline`.
+    fps : float, optional
+        Frame rate; default: the video's own, or 20 for a folder (ignored for a FrameSource).
+    on_frame : callable, optional
+        Called as ``on_frame(number, image, result)`` after each frame (progress, overlays).
+
+    Raises
+    ------
+    ValueError
+        An unknown detector or parameter, an input that cannot be opened, or one without a usable
+        frame.
+    """
+    source = images if isinstance(images, FrameSource) else open_frames(images, fps)
+    split_params(detector, params)  # reject a bad parameter before the first frame is read
+    pipeline: Pipeline | None = None
+    rows: list[tuple[float, ...]] = []
+    reports: list[TrackReport] = []
+    frames = detections = 0
+    seconds = 0.0
+    for number, image in source:
+        start = time.perf_counter()
+        if pipeline is None:
+            height, width = image.shape
+            pipeline = Pipeline(
+                width, height, detector=detector, params=params, device=device, rig=rig,
+                fps=source.fps,
+            )  # fmt: skip
+        result = pipeline.process(number, image)
+        seconds += time.perf_counter() - start
+        frames += 1
+        detections += len(result.detections)
+        reports.extend(result.tracks)
+        rows.extend(track_rows(result.tracks))
+        if on_frame is not None:
+            on_frame(number, image, result)
+    return SequenceResult(
+        rows=np.array(rows, np.float64).reshape(-1, 10),
+        frames=frames,
+        skipped=list(source.skipped),
+        seconds=seconds,
+        stage_seconds=pipeline.stage_seconds if pipeline else {},
+        fps=source.fps,
+        detections=detections,
+        tracks=reports,
+    )

@@ -1,0 +1,118 @@
+"""``foveacl detect`` end to end: outputs, reports, bad input and a run that stops part-way."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from host.cli import main
+from host.detectors.fovea import FoveaDetector
+from host.sim.geometry import Encounter
+from host.sim.sequence import Camera, Scenario, render
+
+
+@pytest.fixture(scope="module")
+def frames(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("encounter")
+    camera = Camera(192, 160, 0.05)
+    render(Scenario(Encounter("headon", 2000), "clear", seed=2, camera=camera, frames=24), folder)
+    return folder / "img"
+
+
+def read_rows(path) -> np.ndarray:
+    return np.loadtxt(path, delimiter=",", ndmin=2)
+
+
+def test_tracks_report_overlay_and_contact_sheet(frames, tmp_path, capsys):
+    out = tmp_path / "tracks.txt"
+    status = main([
+        "detect", str(frames), "--out", str(out), "--report", str(tmp_path / "report.json"),
+        "--overlay", str(tmp_path / "overlay"), "--contact-sheet", str(tmp_path / "sheet.png"),
+    ])  # fmt: skip
+    assert status == 0
+    rows = read_rows(out)
+    assert rows.shape[1] == 10 and set(rows[:, 1]) == {1} and (rows[:, 7:] == -1).all()
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["frames"] == 24 and report["skipped"] == [] and report["stopped"] is None
+    assert report["rows"] == len(rows) and [t["id"] for t in report["tracks"]] == [1]
+    assert set(report["stage_seconds"]) >= {"preprocess", "fovea_program", "tracking"}
+    assert len(list((tmp_path / "overlay").glob("*.png"))) == 24
+    sheet = cv2.imread(str(tmp_path / "sheet.png"))
+    assert sheet is not None and sheet.shape[1] == 6 * 128
+    summary = capsys.readouterr().err
+    assert "24 frames, 0 skipped" in summary and "track 1" in summary
+
+
+def test_tracks_go_to_standard_output_by_default(frames, capsys, tmp_path):
+    assert main(["detect", str(frames), "--detector", "cmo"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines and all(len(line.split(",")) == 10 for line in lines)
+
+
+def test_an_overlay_video(frames, tmp_path):
+    video = tmp_path / "overlay.avi"
+    assert main(["detect", str(frames), "--detector", "cmo", "--overlay", str(video)]) == 0
+    capture = cv2.VideoCapture(str(video))
+    assert capture.isOpened() and int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) == 24
+
+
+def test_a_parameter_file_and_a_bad_one(frames, tmp_path, capsys):
+    params = tmp_path / "p.toml"
+    params.write_text("confirm_hits = 6\nconfirm_window = 6\n")
+    out = tmp_path / "tracks.txt"
+    assert main(["detect", str(frames), "--params", str(params), "--out", str(out)]) == 0
+    assert read_rows(out)[0, 0] >= 6  # six hits in a row before the first row
+    params.write_text("confirm_hitz = 6\n")
+    assert main(["detect", str(frames), "--params", str(params)]) == 2
+    assert "parameter 'confirm_hitz' does not exist" in capsys.readouterr().err
+
+
+def test_skipped_images_are_counted_and_reported(frames, tmp_path, capsys):
+    folder = tmp_path / "img"
+    folder.mkdir()
+    for path in sorted(frames.glob("*.png"))[:12]:
+        (folder / path.name).write_bytes(path.read_bytes())
+    (folder / "000005.png").write_bytes(b"truncated")
+    cv2.imwrite(str(folder / "000007.png"), np.zeros((10, 10), np.uint8))
+    report = tmp_path / "report.json"
+    assert main(["detect", str(folder), "--report", str(report), "--out", str(tmp_path / "t")]) == 0
+    skipped = json.loads(report.read_text())["skipped"]
+    assert [s["frame"] for s in skipped] == [5, 7]
+    assert "cannot be decoded" in skipped[0]["reason"] and "differs" in skipped[1]["reason"]
+    assert "2 skipped" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda p: p.mkdir(), "holds no image file"),
+    (lambda p: p.write_text("not a video"), "OpenCV cannot open this video"),
+])  # fmt: skip
+def test_inputs_that_cannot_be_read(tmp_path, capsys, make, message):
+    path = tmp_path / "input.mp4"
+    make(path)
+    assert main(["detect", str(path)]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_device_failing_part_way_keeps_the_tracks_so_far(frames, tmp_path, monkeypatch, capsys):
+    detect = FoveaDetector.detect
+    calls = []
+
+    def failing(self, frame):
+        calls.append(1)
+        if len(calls) == 15:
+            raise RuntimeError("clEnqueueNDRangeKernel failed: OUT_OF_RESOURCES")
+        return detect(self, frame)
+
+    monkeypatch.setattr(FoveaDetector, "detect", failing)
+    out, report = tmp_path / "tracks.txt", tmp_path / "report.json"
+    status = main(["detect", str(frames), "--out", str(out), "--report", str(report)])
+    assert status == 2
+    assert "stopped after 14 frames" in capsys.readouterr().err
+    rows = read_rows(out)
+    assert len(rows) and rows[:, 0].max() <= 14
+    written = json.loads(report.read_text())
+    assert written["frames"] == 14 and "OUT_OF_RESOURCES" in written["stopped"]
+    assert not list(tmp_path.glob("*.partial"))

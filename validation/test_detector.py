@@ -1,0 +1,152 @@
+"""The detectors and the pipeline: a simulated intruder is found, tracked and reported."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from host.detectors.cmo import CmoDetector, CmoParams
+from host.detectors.fovea import FoveaDetector, FoveaParams
+from host.pipeline import (
+    DETECTORS,
+    Pipeline,
+    detect_sequence,
+    detector_defaults,
+    load_params,
+    split_params,
+)
+from host.rig import CameraRig
+from host.sim.geometry import Encounter
+from host.sim.sequence import Camera, Scenario, render
+
+SIZE = (256, 192)
+
+
+@pytest.fixture(scope="module")
+def encounter(tmp_path_factory):
+    """40 frames (2 s) of a head-on intruder from 2200 m against cumulus."""
+    folder = tmp_path_factory.mktemp("encounter")
+    camera = Camera(*SIZE, 0.05)
+    render(Scenario(Encounter("headon", 2200), "cumulus", seed=5, camera=camera, frames=40), folder)
+    truth = np.loadtxt(folder / "gt" / "gt.txt", delimiter=",", ndmin=2)
+    return folder, truth
+
+
+def sky_with_cloud(seed: int = 3) -> np.ndarray:
+    """Flat sky, a cloud filling the right third, a dark object and two bright fragments."""
+    rng = np.random.default_rng(seed)
+    frame = np.full((SIZE[1], SIZE[0]), 200.0) + rng.normal(0, 2, (SIZE[1], SIZE[0]))
+    frame[:, 160:] = 240 + rng.normal(0, 2, (SIZE[1], 96))
+    frame[99:101, 60:63] = 160  # a dark object on the sky
+    frame[40:42, 156:158] = 240  # a bright fragment two pixels off the cloud's edge
+    return np.clip(frame, 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("detector", DETECTORS)
+def test_the_intruder_is_confirmed_and_followed(encounter, detector):
+    folder, truth = encounter
+    result = detect_sequence(folder / "img", detector=detector)
+    assert result.frames == 40 and result.skipped == [] and result.fps == 20.0
+    assert result.rows.shape[1] == 10 and (result.rows[:, 7:] == -1).all()
+    ids = set(result.rows[:, 1].astype(int))
+    assert ids == {1}, f"expected one confirmed track, got {ids}"
+    assert result.rows[0, 0] <= 8  # confirmed within 8 frames (4 of 6 needed)
+    centres = result.rows[:, 2:4] + result.rows[:, 4:6] / 2
+    for (frame, *_), centre in zip(result.rows, centres, strict=True):
+        (row,) = truth[truth[:, 0] == frame]
+        assert np.abs(centre - (row[2:4] + row[4:6] / 2)).max() <= 4
+    assert len(result.rows) >= 30  # followed through the last frame, coasting over misses
+    assert result.rows[-1, 0] == 40
+
+
+def test_the_run_is_deterministic(encounter):
+    folder, _ = encounter
+    first = detect_sequence(folder / "img", params={"max_foveas": 8})
+    again = detect_sequence(folder / "img", params={"max_foveas": 8})
+    np.testing.assert_array_equal(first.rows, again.rows)
+
+
+def test_reports_carry_what_collision_avoidance_needs(encounter):
+    folder, _ = encounter
+    result = detect_sequence(folder / "img")
+    last = result.tracks[-1]
+    # head-on: straight ahead, near-constant bearing, growing
+    assert abs(last.azimuth) < 0.5 and abs(last.elevation) < 0.5
+    assert abs(last.azimuth_rate) < 1 and abs(last.elevation_rate) < 1
+    assert last.angular_size > 0 and last.hits >= 20
+
+
+def test_a_cloud_edge_fragment_is_rejected_by_the_ring_test():
+    detector = FoveaDetector(*SIZE)
+    frame = sky_with_cloud()
+    for _ in range(3):  # let the global adaptation settle
+        found = detector.detect(frame)
+    assert [(d.x, d.y) for d in found] == [(61.5, 100.5)]
+    assert found[0].contrast == pytest.approx(-40, abs=4)
+    # without the ring test, the fragment comes through
+    loose = FoveaDetector(*SIZE, FoveaParams(max_ring_std=255, min_snr=0))
+    for _ in range(3):
+        found = loose.detect(frame)
+    assert (157.0, 41.0) in [(d.x, d.y) for d in found]
+
+
+def test_cmo_keeps_small_objects_and_drops_straight_edges():
+    frame = np.full((64, 64), 100, np.uint8)
+    frame[:, 40:] = 180  # a straight vertical edge
+    frame[20:22, 10:12] = 60  # a dark 2x2 object
+    frame[50, 20] = 150  # a bright pixel
+    detector = CmoDetector(64, 64, CmoParams(threshold=10))
+    response, dark = detector.response(frame)
+    assert response[:, 38:42].max() == 0  # the edge answers one direction only
+    assert response[20, 10] == 40 and dark[20, 10]
+    assert response[50, 20] == 50 and not dark[50, 20]
+    found = detector.detect(frame)
+    assert [(d.x, d.y, d.contrast) for d in found] == [(20.5, 50.5, 50.0), (11.0, 21.0, -40.0)]
+
+
+def test_cmo_rejects_an_even_structuring_element():
+    with pytest.raises(ValueError, match="length"):
+        CmoDetector(64, 64, CmoParams(length=4))
+
+
+def test_every_parameter_has_a_default_and_unknown_ones_are_named():
+    defaults = detector_defaults("foveacl")
+    assert {"max_ring_std", "contrast", "confirm_hits", "max_coast"} <= set(defaults)
+    cmo = detector_defaults("cmo")
+    assert "threshold" in cmo and "max_ring_std" not in cmo
+    with pytest.raises(ValueError, match=r"parameter 'max_ringstd' does not exist.*max_ring_std"):
+        split_params("foveacl", {"max_ringstd": 3})
+    with pytest.raises(ValueError, match="detector: expected one of foveacl, cmo"):
+        detector_defaults("yolo")
+    with pytest.raises(ValueError, match=r"parameter 'max_foveas': expected a int"):
+        split_params("foveacl", {"max_foveas": 4.5})
+    with pytest.raises(ValueError, match="confirm_hits"):
+        split_params("foveacl", {"confirm_hits": 9})
+    detector, tracker = split_params("cmo", {"threshold": 12, "max_coast": 3})
+    assert detector.threshold == 12.0 and tracker.max_coast == 3
+
+
+def test_parameter_files(tmp_path):
+    good = tmp_path / "p.toml"
+    good.write_text("max_ring_std = 6.5\nconfirm_hits = 3\n")
+    assert load_params(good) == {"max_ring_std": 6.5, "confirm_hits": 3}
+    (tmp_path / "table.toml").write_text("[detector]\na = 1\n")
+    with pytest.raises(ValueError, match=r"table \[detector\]"):
+        load_params(tmp_path / "table.toml")
+    (tmp_path / "bad.toml").write_text("a = = 1\n")
+    with pytest.raises(ValueError, match=r"bad\.toml: not a TOML file"):
+        load_params(tmp_path / "bad.toml")
+    with pytest.raises(ValueError, match="cannot read"):
+        load_params(tmp_path / "missing.toml")
+
+
+def test_a_rig_must_match_the_frames():
+    with pytest.raises(ValueError, match="rig: its mosaic is 4650x1280"):
+        Pipeline(*SIZE, detector="cmo", rig=CameraRig())
+
+
+def test_a_program_must_end_on_a_binary_slot(tmp_path):
+    program = tmp_path / "gray.fovea"
+    program.write_text("gray.local_average g0 -> g1\n")
+    with pytest.raises(ValueError, match="must write a binary slot"):
+        FoveaDetector(*SIZE, FoveaParams(program=str(program)))
