@@ -153,7 +153,8 @@ def test_missing_ground_truth_names_the_file(tmp_path):
         ("4,1,10,abc,3,2,1,1,1", r"gt\.txt:2: expected frame,id,x,y,w,h numbers"),
         ("4,1,10", r"gt\.txt:2: expected frame,id,x,y,w,h numbers"),
         ("21,1,10,10,3,2,1,1,1", r"gt\.txt:2: frame 21 is outside the sequence's frames 1 to 20"),
-        ("4,1,10,10,0,2,1,1,1", r"gt\.txt:2: expected an integer id and a positive w and h"),
+        ("4,1,10,10,0,2,1,1,1", r"gt\.txt:2: the box's w and h must be positive"),
+        ("4,1.5,10,10,3,2,1,1,1", r"gt\.txt:2: frame and id must be integers"),
         ("3,1,10,10,3,2,1,1,1", r"gt\.txt:2: object 1 twice in frame 3"),
     ],
 )

@@ -37,6 +37,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from host.evaluation.motfile import read_mot_rows
 from host.frames import IMAGE_SUFFIXES
 
 AOT_FILE = "groundtruth.json"
@@ -186,31 +187,7 @@ def _read_json(path: Path) -> dict:
 
 def _read_gt_txt(path: Path, frames: int) -> np.ndarray:
     """MOTChallenge ground truth rows as ``frame, id, x, y, w, h``."""
-    rows, seen = [], set()
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        fields = line.split(",")
-        try:
-            values = [float(field) for field in fields[:6]]
-        except ValueError:
-            values = []
-        if len(values) < 6 or not all(math.isfinite(v) for v in values):
-            raise ValueError(f"{path}:{number}: expected frame,id,x,y,w,h numbers, got {line!r}")
-        frame, object_id, _x, _y, w, h = values
-        if frame != int(frame) or not 1 <= frame <= frames:
-            raise ValueError(
-                f"{path}:{number}: frame {fields[0].strip()} is outside the sequence's "
-                f"frames 1 to {frames}"
-            )
-        if object_id != int(object_id) or w <= 0 or h <= 0:
-            raise ValueError(f"{path}:{number}: expected an integer id and a positive w and h")
-        if (frame, object_id) in seen:
-            raise ValueError(
-                f"{path}:{number}: object {int(object_id)} twice in frame {int(frame)}"
-            )
-        seen.add((frame, object_id))
-        rows.append(values)
+    rows = read_mot_rows(path, frames, 6, "object")
     return np.array(rows, dtype=np.float64).reshape(-1, 6)
 
 
