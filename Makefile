@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench evaluation lint clean
 
 $(INSTALLED): setup.cfg pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,8 +33,17 @@ bench: $(INSTALLED)
 	$(BIN)/python -m pytest bench --benchmark-json=bench/results.json
 	$(BIN)/python bench/report.py bench/results.json bench/RESULTS.md
 
+# the detection targets: both simulator suites, ours beside the CMO baseline (about 30 minutes)
+SUITES := suites
+evaluation: $(INSTALLED)
+	for suite in standard long; do \
+		$(BIN)/foveacl simulate --suite $$suite --out $(SUITES)/$$suite && \
+		$(BIN)/foveacl evaluate $(SUITES)/$$suite --baseline cmo --out bench/evaluation/$$suite \
+			|| exit 1; \
+	done
+
 lint: $(INSTALLED)
 	$(BIN)/ruff check .
 
 clean:
-	rm -rf $(VENV) $(DEMO) build dist *.egg-info .pytest_cache .hypothesis .benchmarks
+	rm -rf $(VENV) $(DEMO) $(SUITES) build dist *.egg-info .pytest_cache .hypothesis .benchmarks

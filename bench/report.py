@@ -4,11 +4,13 @@ Usage: python bench/report.py RESULTS.json OUTPUT.md
 
 Every ratio is between numbers of the same run: foveacl beside OpenCV on this machine, beside the
 NumPy copy that bounds a standalone op's memory traffic, and beside the paper's FPGA as the cycle
-model (host.fpga_model) gives it.
+model (host.fpga_model) gives it.  When ``make evaluation`` has written its reports beside
+OUTPUT.md (``evaluation/SUITE/``), the detection results on the simulator's suites are included.
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import platform
 import sys
@@ -216,6 +218,77 @@ def render_pipeline(path: Path) -> list[str]:
     return lines
 
 
+SUITES = {
+    "standard": "the standard suite: 12 encounters (3 geometries x 4 skies), 3200 m to 450 m",
+    "long": "the long-range suite: 4 encounters from 5000 m to 2500 m",
+}
+
+
+def _csv(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def render_evaluation(folder: Path) -> list[str]:
+    """The detection section: ``make evaluation``'s reports, ours beside the CMO baseline."""
+    lines = []
+    for suite, title in SUITES.items():
+        report = folder / suite
+        if not (report / "summary.csv").is_file():
+            continue
+        sets = {row["set"]: row for row in _csv(report / "summary.csv")}
+        lines += [
+            "",
+            f"### On {title}",
+            "",
+            "| set | detector | detected | median first range (m) | median first TTC (s) | "
+            "false tracks | frames | false tracks / 1000 frames | false alarms / h |",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        verdicts = {}
+        for name, row in sets.items():
+            total = _csv(report / name / "metrics.csv")[-1]
+            frames, false_tracks = int(total["frames"]), int(total["false tracks"])
+            ranges = [
+                float(e["first_range"] or "nan") for e in _csv(report / name / "encounters.csv")
+            ]
+            verdicts[name] = (ranges, false_tracks / frames * 1000, float(row["first range (m)"]))
+            lines.append(
+                f"| {name} | {row['detector']} | {row['detected']} / {row['encounters']} | "
+                f"{float(row['first range (m)']):,.0f} | {float(row['first TTC (s)']):.1f} | "
+                f"{false_tracks} | {frames:,} | {false_tracks / frames * 1000:.2f} | "
+                f"{float(row['FA/h']):,.0f} |"
+            )
+        ours, cmo = verdicts.get("default"), verdicts.get("baseline-cmo")
+        if ours is None or cmo is None:
+            continue
+        share = sum(r >= 2000 for r in ours[0]) / len(ours[0])
+        beyond = ours[2] > cmo[2] and ours[1] <= cmo[1]
+        lines += [
+            "",
+            f"- confirmed at 2000 m or more in {share:.0%} of encounters, target >= 90%: "
+            f"**{_verdict(share, 0.9, at_least=True)}**",
+            f"- {ours[1]:.2f} false confirmed tracks per 1000 frames, target <= 1: "
+            f"**{_verdict(ours[1], 1.0)}**",
+            f"- median first-detection range {ours[2]:,.0f} m against CMO's {cmo[2]:,.0f} m, with "
+            f"{ours[1]:.2f} against {cmo[1]:.2f} false tracks per 1000 frames; target: beyond "
+            f"CMO's at equal or fewer false alarms: **{'met' if beyond else 'MISSED'}**",
+        ]
+    if not lines:
+        return []
+    return [
+        "",
+        "## Detection on the simulator's suites (`make evaluation`)",
+        "",
+        "`foveacl simulate --suite NAME --out suites/NAME`, then `foveacl evaluate suites/NAME "
+        "--baseline cmo --out bench/evaluation/NAME`: foveacl's detector with its defaults "
+        "(`default`) beside the CMO baseline (`baseline-cmo`), both through the same tracker; a "
+        "first detection is the first frame a confirmed track is paired with the intruder. "
+        "Tables and plots: `bench/evaluation/NAME/`.",
+        *lines,
+    ]
+
+
 def load(path: Path) -> tuple[Table, Table, dict[str, float], dict[int, float], dict]:
     """Wall and kernel ns per fovea-op, OpenCV ns per call, floor ns per fovea, machine info."""
     data = json.loads(path.read_text())
@@ -379,6 +452,7 @@ def main(argv: list[str]) -> int:
         render_softcore(runs, op_cost)
         + render_preprocessor(Path(argv[1]))
         + render_pipeline(Path(argv[1]))
+        + render_evaluation(Path(argv[2]).parent / "evaluation")
     )
     Path(argv[2]).write_text(text + "\n".join(sections) + "\n")
     print(f"wrote {argv[2]}")

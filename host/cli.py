@@ -218,10 +218,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     from host.sim.geometry import GEOMETRIES
     from host.sim.sky import SKIES
+    from host.sim.suite import SUITES
 
     simulate = commands.add_parser("simulate", help="render an encounter with ground truth")
     simulate.add_argument("--out", required=True, help="folder for img/, gt/gt.txt, meta.json")
-    simulate.add_argument("--suite", choices=["standard"], help="render a whole suite instead")
+    simulate.add_argument("--suite", choices=sorted(SUITES), help="render a whole suite instead")
     simulate.add_argument("--geometry", choices=sorted(GEOMETRIES), default="headon")
     simulate.add_argument("--sky", choices=SKIES, default="cumulus")
     simulate.add_argument("--seed", type=int, default=0)

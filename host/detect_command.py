@@ -15,6 +15,7 @@ import sys
 from dataclasses import asdict
 
 import numpy as np
+import pyopencl as cl
 from tqdm import tqdm
 
 from host.errors import FoveaclError
@@ -88,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
             source, detector=args.detector, params=params, device=args.device, rig=rig,
             on_frame=on_frame,
         )  # fmt: skip
-    except (RuntimeError, OSError) as error:  # a device or file failing part-way
+    except (cl.Error, RuntimeError, OSError) as error:  # a device or a file failing part-way
         failure = f"{type(error).__name__}: {error}"
     finally:
         progress.close()

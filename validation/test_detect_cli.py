@@ -6,6 +6,7 @@ import json
 
 import cv2
 import numpy as np
+import pyopencl as cl
 import pytest
 
 from host.cli import main
@@ -96,14 +97,17 @@ def test_inputs_that_cannot_be_read(tmp_path, capsys, make, message):
     assert message in capsys.readouterr().err
 
 
-def test_a_device_failing_part_way_keeps_the_tracks_so_far(frames, tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("error", [cl.RuntimeError, RuntimeError])
+def test_a_device_failing_part_way_keeps_the_tracks_so_far(
+    frames, tmp_path, monkeypatch, capsys, error
+):
     detect = FoveaDetector.detect
     calls = []
 
     def failing(self, frame):
         calls.append(1)
         if len(calls) == 15:
-            raise RuntimeError("clEnqueueNDRangeKernel failed: OUT_OF_RESOURCES")
+            raise error("clEnqueueNDRangeKernel failed: OUT_OF_RESOURCES")
         return detect(self, frame)
 
     monkeypatch.setattr(FoveaDetector, "detect", failing)

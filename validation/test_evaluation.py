@@ -42,9 +42,9 @@ def write_sequence(folder, boxes, frames=20, size=(64, 48), ranges=None):
     return folder
 
 
-def intruder(frames=range(3, 21)):
-    """A 3 x 2 pixel intruder drifting right from frame 3 to 20."""
-    return [(k, 1, 10 + k, 20, 3, 2) for k in frames]
+def intruder(frames: range | None = None):
+    """A 3 x 2 pixel intruder drifting right from frame 3 to 20 (or over ``frames``)."""
+    return [(k, 1, 10 + k, 20, 3, 2) for k in frames or range(3, 21)]
 
 
 def as_rows(boxes, track=7):

@@ -101,6 +101,14 @@ def test_the_standard_suite(tmp_path):
         assert meta["frames"][0]["range"] > 3000 and meta["frames"][-1]["range"] < 500
 
 
+def test_the_long_range_suite(tmp_path):
+    folders = render_suite("long", tmp_path, camera=Camera(96, 96, 0.25), fps=0.5)
+    assert len({f.name for f in folders}) == len(SUITES["long"]) == 4
+    for folder in folders:
+        meta = json.loads((folder / "meta.json").read_text())
+        assert meta["frames"][0]["range"] == 5000 and 2300 < meta["frames"][-1]["range"] <= 2500
+
+
 def test_simulate_command(tmp_path, capsys):
     out = tmp_path / "run"
     command = ["simulate", "--geometry", "crossing-right", "--sky", "broken", "--seed", "3",

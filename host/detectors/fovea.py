@@ -72,10 +72,10 @@ class FoveaParams:
         textured background is texture.
     """
 
-    a: float = 1.0
+    a: float = 2.0
     g: float = 400.0
     band_low: int = 8
-    band_high: int = 32
+    band_high: int = 44
     max_foveas: int = 45
     program: str = "detect"
     mode: str = "fused"

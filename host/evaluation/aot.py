@@ -91,8 +91,9 @@ class AotCounts:
     encounters_detected: int
 
 
-def aot_counts(gt: GroundTruth, rows: np.ndarray, rule: AotRule = AotRule()) -> AotCounts:
+def aot_counts(gt: GroundTruth, rows: np.ndarray, rule: AotRule | None = None) -> AotCounts:
     """Count one sequence's AOT outcomes; ``rows`` are MOTChallenge result rows."""
+    rule = rule or AotRule()
     rows = np.asarray(rows, dtype=np.float64).reshape(-1, COLUMNS)
     matched = [frozenset()] * len(gt.boxes)  # the track ids matching each annotation
     false_positives, false_tracks = 0, set()

@@ -97,8 +97,11 @@ def _by_frame(rows: np.ndarray, frames: int) -> list[np.ndarray]:
     return [rows[edges[k] : edges[k + 1]] for k in range(frames)]
 
 
-def evaluate_sequence(gt: GroundTruth, rows: np.ndarray, rule: Rule = Rule()) -> SequenceEvaluation:
+def evaluate_sequence(
+    gt: GroundTruth, rows: np.ndarray, rule: Rule | None = None
+) -> SequenceEvaluation:
     """Evaluate MOTChallenge result ``rows`` (``(N, 10)``) against one sequence's ground truth."""
+    rule = rule or Rule()
     rows = np.asarray(rows, dtype=np.float64).reshape(-1, COLUMNS)
     accumulator = mm.MOTAccumulator(auto_id=False)
     for frame, (truth, reports) in enumerate(

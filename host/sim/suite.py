@@ -3,7 +3,14 @@
 ``standard``: 3 geometries (head-on, crossing from the left, converging from above) x 4 skies
 (clear, cumulus, broken cloud with many edges, overcast) = 12 encounters, each starting at
 3200 m and ending inside 500 m at 100 m/s closing, with terrain below the horizon for the
-converging ones.  Sub-folder names are ``GEOMETRY-SKY``.
+converging ones.
+
+``long``: where the detectors' first detections differ - 4 encounters (head-on against cumulus
+and overcast, crossing from the left on clear sky, converging from above over broken cloud)
+from 5000 m to 2500 m, where the intruder is 2 to 4 pixels wide and twinkles with its sub-pixel
+position.
+
+Sub-folder names are ``GEOMETRY-SKY``.
 """
 
 from __future__ import annotations
@@ -22,7 +29,25 @@ SUITES = {
             for g in ("headon", "crossing-left", "converging-above")
             for s in ("clear", "cumulus", "broken", "overcast")
         )
-    ]
+    ],
+    "long": [
+        Scenario(
+            Encounter(geometry, 5000.0),
+            sky=sky,
+            seed=seed,
+            end_range=2500.0,
+            terrain=geometry.startswith("conv"),
+        )
+        for seed, (geometry, sky) in enumerate(
+            [
+                ("headon", "cumulus"),
+                ("headon", "overcast"),
+                ("crossing-left", "clear"),
+                ("converging-above", "broken"),
+            ],
+            start=100,
+        )
+    ],
 }
 
 
