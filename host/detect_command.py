@@ -14,8 +14,8 @@ import math
 import sys
 from dataclasses import asdict
 
+import cv2
 import numpy as np
-import pyopencl as cl
 from tqdm import tqdm
 
 from host.errors import FoveaclError
@@ -32,6 +32,7 @@ from host.pipeline import (
     track_rows,
 )
 from host.rig import CameraRig
+from host.tracking import TrackReport
 
 SHEET_TILES = 24
 """Tiles of the contact sheet, spread evenly over the frames with a confirmed, updated track."""
@@ -63,14 +64,17 @@ def run(args: argparse.Namespace) -> int:
     source = open_frames(args.input, args.fps)
     overlay = OverlayWriter(args.overlay, source.fps) if args.overlay else None
     rows: list[tuple[float, ...]] = []
+    tracks: list[TrackReport] = []
     tiles: list[tuple[str, np.ndarray]] = []
     progress = tqdm(total=source.count or None, unit="frame", disable=not sys.stderr.isatty())
 
-    done = [0]  # frames finished, also when the run stops part-way
+    done = [0, 0]  # frames and detections finished, also when the run stops part-way
 
     def on_frame(number: int, image: np.ndarray, result: FrameResult) -> None:
         rows.extend(track_rows(result.tracks))
+        tracks.extend(result.tracks)
         done[0] += 1
+        done[1] += len(result.detections)
         progress.update(1)
         if overlay is None and args.contact_sheet is None:
             return
@@ -89,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
             source, detector=args.detector, params=params, device=args.device, rig=rig,
             on_frame=on_frame,
         )  # fmt: skip
-    except (cl.Error, RuntimeError, OSError) as error:  # a device or a file failing part-way
+    except Exception as error:  # a device, a file or an overlay failing part-way
         failure = f"{type(error).__name__}: {error}"
     finally:
         progress.close()
@@ -97,13 +101,11 @@ def run(args: argparse.Namespace) -> int:
             overlay.close()
     _write(args.out, _rows_text(rows))
     if args.contact_sheet:
-        import cv2
-
-        chosen = [tiles[i] for i in np.linspace(0, len(tiles) - 1, SHEET_TILES).astype(int)]
-        _ok, png = cv2.imencode(".png", contact_sheet(chosen if tiles else []))
+        spread = np.unique(np.linspace(0, len(tiles) - 1, SHEET_TILES).astype(int)) if tiles else []
+        _ok, png = cv2.imencode(".png", contact_sheet([tiles[i] for i in spread]))
         _write(args.contact_sheet, png.tobytes())
     frames_done = done[0]
-    report = _report(args, source, params, result, rows, frames_done, failure)
+    report = _report(args, source, params, result, rows, tracks, done, failure)
     if args.report:
         _write(args.report, json.dumps(report, indent=1).encode())
     _print_summary(report)
@@ -135,9 +137,10 @@ def _finite(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _report(args, source, params, result, rows, frames_done, failure) -> dict:
+def _report(args, source, params, result, rows, reports, done, failure) -> dict:
+    """The JSON report: the run, its skips, and per confirmed track its first and last frame."""
     tracks: dict[int, dict] = {}
-    for t in result.tracks if result else []:
+    for t in reports:
         entry = tracks.setdefault(
             t.track_id,
             {"id": t.track_id, "first_frame": t.frame, "first_azimuth": t.azimuth,
@@ -149,6 +152,7 @@ def _report(args, source, params, result, rows, frames_done, failure) -> dict:
             time_to_collision_sigma=_finite(t.time_to_collision_sigma),
         )  # fmt: skip
     seconds = result.seconds if result else 0.0
+    frames_done, detections = done
     return {
         "input": str(args.input),
         "detector": args.detector,
@@ -156,7 +160,7 @@ def _report(args, source, params, result, rows, frames_done, failure) -> dict:
         "fps": source.fps,
         "frames": frames_done,
         "skipped": [asdict(skip) for skip in source.skipped],
-        "detections": result.detections if result else None,
+        "detections": detections,
         "rows": len(rows),
         "tracks": list(tracks.values()),
         "seconds": seconds,

@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -81,7 +81,7 @@ def split_params(
             value, (type(default), int) if isinstance(default, float) else type(default)
         ):
             raise ValueError(
-                f"parameter {key!r}: expected a {type(default).__name__} like its default "
+                f"parameter {key!r}: expected {type(default).__name__}, like its default "
                 f"{default!r}, got {value!r}"
             )
         if isinstance(value, float) and not np.isfinite(value):
@@ -240,7 +240,7 @@ def detect_sequence(
     device: str | None = None,
     fps: float | None = None,
     rig: CameraRig | None = None,
-    on_frame=None,
+    on_frame: Callable[[int, np.ndarray, FrameResult], None] | None = None,
 ) -> SequenceResult:
     """Run the pipeline over a video file or an image folder.
 

@@ -119,4 +119,19 @@ def test_a_device_failing_part_way_keeps_the_tracks_so_far(
     assert len(rows) and rows[:, 0].max() <= 14
     written = json.loads(report.read_text())
     assert written["frames"] == 14 and "OUT_OF_RESOURCES" in written["stopped"]
+    assert [t["id"] for t in written["tracks"]] == [1] and written["tracks"][0]["last_frame"] == 14
     assert not list(tmp_path.glob("*.partial"))
+
+
+def test_an_empty_sky_gives_no_rows_and_says_so(tmp_path, capsys):
+    folder = tmp_path / "sky"
+    folder.mkdir()
+    rng = np.random.default_rng(0)
+    for index in range(1, 6):
+        sky = np.clip(rng.normal(200, 2, (96, 128)), 0, 255).astype(np.uint8)
+        cv2.imwrite(str(folder / f"{index:03d}.png"), sky)
+    out, sheet = tmp_path / "tracks.txt", tmp_path / "sheet.png"
+    assert main(["detect", str(folder), "--out", str(out), "--contact-sheet", str(sheet)]) == 0
+    assert out.read_text() == ""
+    assert cv2.imread(str(sheet)) is not None
+    assert "5 frames, 0 skipped" in capsys.readouterr().err

@@ -77,14 +77,15 @@ def test_reports_carry_what_collision_avoidance_needs(encounter):
 
 
 def test_a_cloud_edge_fragment_is_rejected_by_the_ring_test():
-    detector = FoveaDetector(*SIZE)
+    # edge-density weight 1: the preprocessor lets the fragment through, the ring test must not
+    detector = FoveaDetector(*SIZE, FoveaParams(a=1.0))
     frame = sky_with_cloud()
     for _ in range(3):  # let the global adaptation settle
         found = detector.detect(frame)
     assert [(d.x, d.y) for d in found] == [(61.5, 100.5)]
     assert found[0].contrast == pytest.approx(-40, abs=4)
     # without the ring test, the fragment comes through
-    loose = FoveaDetector(*SIZE, FoveaParams(max_ring_std=255, min_snr=0))
+    loose = FoveaDetector(*SIZE, FoveaParams(a=1.0, max_ring_std=255, min_snr=0))
     for _ in range(3):
         found = loose.detect(frame)
     assert (157.0, 41.0) in [(d.x, d.y) for d in found]
@@ -118,7 +119,7 @@ def test_every_parameter_has_a_default_and_unknown_ones_are_named():
         split_params("foveacl", {"max_ringstd": 3})
     with pytest.raises(ValueError, match="detector: expected one of foveacl, cmo"):
         detector_defaults("yolo")
-    with pytest.raises(ValueError, match=r"parameter 'max_foveas': expected a int"):
+    with pytest.raises(ValueError, match=r"'max_foveas': expected int, like its default 45"):
         split_params("foveacl", {"max_foveas": 4.5})
     with pytest.raises(ValueError, match="confirm_hits"):
         split_params("foveacl", {"confirm_hits": 9})
@@ -143,6 +144,11 @@ def test_parameter_files(tmp_path):
 def test_a_rig_must_match_the_frames():
     with pytest.raises(ValueError, match="rig: its mosaic is 4650x1280"):
         Pipeline(*SIZE, detector="cmo", rig=CameraRig())
+
+
+def test_an_unknown_soft_core_mode_is_named():
+    with pytest.raises(ValueError, match="mode: expected one of step, batched, fused"):
+        FoveaDetector(*SIZE, FoveaParams(mode="turbo"))
 
 
 def test_a_program_must_end_on_a_binary_slot(tmp_path):

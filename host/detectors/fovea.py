@@ -30,7 +30,7 @@ from host.detection import Detection
 from host.device import DeviceContext
 from host.isa import Instruction, load_program
 from host.preprocess import Preprocessor
-from host.scheduler import SoftCore
+from host.scheduler import MODES, SoftCore
 
 STAGES = ("preprocess", "fovea_program", "labelling", "cloud_edge")
 """Stages whose seconds :class:`FoveaDetector` accumulates, in the order they run."""
@@ -118,6 +118,8 @@ class FoveaDetector:
         p = self.params
         if not p.band_low <= p.band_high:
             raise ValueError(f"band_low: {p.band_low} exceeds band_high {p.band_high}")
+        if p.mode not in MODES:
+            raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {p.mode!r}")
         self.program = _with_threshold(load_program(p.program), p.contrast)
         self.preprocessor = Preprocessor(
             width, height, a=p.a, g=p.g, max_foveas=p.max_foveas,
