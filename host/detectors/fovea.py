@@ -73,7 +73,7 @@ class FoveaParams:
     """
 
     a: float = 2.0
-    g: float = 400.0
+    g: float = 150.0
     band_low: int = 8
     band_high: int = 44
     max_foveas: int = 45
