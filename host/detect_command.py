@@ -2,7 +2,8 @@
 
 Outputs are written whole or not at all (a temporary file beside each, then a rename).  When the
 run stops part-way (a device that fails, say), the rows of every frame finished before are still
-written, the report says where and why it stopped, and the command exits with status 1.
+written, the report says where and why it stopped, and the command exits with status 2 (a
+foveacl error, with the reason).
 """
 
 from __future__ import annotations
@@ -20,11 +21,12 @@ from tqdm import tqdm
 
 from host.errors import FoveaclError
 from host.files import write_atomically
-from host.frames import open_frames
+from host.frames import FrameSource, open_frames
 from host.overlay import OverlayWriter, contact_sheet, crop, draw
 from host.pipeline import (
     DETECTORS,
     FrameResult,
+    SequenceResult,
     detect_sequence,
     detector_defaults,
     load_params,
@@ -137,7 +139,16 @@ def _finite(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def _report(args, source, params, result, rows, reports, done, failure) -> dict:
+def _report(
+    args: argparse.Namespace,
+    source: FrameSource,
+    params: dict[str, object],
+    result: SequenceResult | None,
+    rows: list[tuple[float, ...]],
+    reports: list[TrackReport],
+    done: list[int],
+    failure: str | None,
+) -> dict:
     """The JSON report: the run, its skips, and per confirmed track its first and last frame."""
     tracks: dict[int, dict] = {}
     for t in reports:
@@ -181,6 +192,8 @@ def _print_summary(report: dict) -> None:
     )
     for skip in report["skipped"][:5]:
         print(f"  skipped frame {skip['frame']}: {skip['reason']}", file=err)
+    if len(report["skipped"]) > 5:
+        print(f"  ({len(report['skipped']) - 5} more skips in the report)", file=err)
     for track in report["tracks"]:
         ttc = track.get("time_to_collision")
         print(
