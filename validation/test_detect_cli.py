@@ -11,6 +11,7 @@ import pytest
 
 from host.cli import main
 from host.detectors.fovea import FoveaDetector
+from host.rig import CameraRig
 from host.sim.geometry import Encounter
 from host.sim.sequence import Camera, Scenario, render
 
@@ -135,3 +136,17 @@ def test_an_empty_sky_gives_no_rows_and_says_so(tmp_path, capsys):
     assert out.read_text() == ""
     assert cv2.imread(str(sheet)) is not None
     assert "5 frames, 0 skipped" in capsys.readouterr().err
+
+
+def test_a_rig_file_maps_the_tracks_and_must_fit_the_frames(frames, tmp_path, capsys):
+    rig = CameraRig.single(192, 160, 0.05)
+    path = tmp_path / "rig.json"
+    path.write_text(rig.to_json())
+    report = tmp_path / "report.json"
+    assert main(["detect", str(frames), "--rig", str(path), "--report", str(report)]) == 0
+    (track,) = json.loads(report.read_text())["tracks"]
+    assert abs(track["first_azimuth"]) < 0.5 and abs(track["first_elevation"]) < 0.5
+    capsys.readouterr()
+    path.write_text(CameraRig().to_json())  # the paper's 4650 x 1280 mosaic
+    assert main(["detect", str(frames), "--rig", str(path)]) == 2
+    assert "rig: its mosaic is 4650x1280, the frames are 192x160" in capsys.readouterr().err
