@@ -32,13 +32,13 @@ def encounter(tmp_path_factory):
     return folder, truth
 
 
-def sky_with_cloud(seed: int = 3) -> np.ndarray:
-    """Flat sky, a cloud filling the right third, a dark object and two bright fragments."""
+def sky_with_cloud(fragment_column: int, seed: int = 3) -> np.ndarray:
+    """Flat sky, a cloud filling columns 160 on, a dark object, and a bright 2 x 2 fragment."""
     rng = np.random.default_rng(seed)
     frame = np.full((SIZE[1], SIZE[0]), 200.0) + rng.normal(0, 2, (SIZE[1], SIZE[0]))
     frame[:, 160:] = 240 + rng.normal(0, 2, (SIZE[1], 96))
     frame[99:101, 60:63] = 160  # a dark object on the sky
-    frame[40:42, 156:158] = 240  # a bright fragment two pixels off the cloud's edge
+    frame[40:42, fragment_column : fragment_column + 2] = 240  # a fragment left of the edge
     return np.clip(frame, 0, 255).astype(np.uint8)
 
 
@@ -76,19 +76,31 @@ def test_reports_carry_what_collision_avoidance_needs(encounter):
     assert last.angular_size > 0 and last.hits >= 20
 
 
-def test_a_cloud_edge_fragment_is_rejected_by_the_ring_test():
-    # edge-density weight 1: the preprocessor lets the fragment through, the ring test must not
-    detector = FoveaDetector(*SIZE, FoveaParams(a=1.0))
-    frame = sky_with_cloud()
-    for _ in range(3):  # let the global adaptation settle
-        found = detector.detect(frame)
-    assert [(d.x, d.y) for d in found] == [(61.5, 100.5)]
-    assert found[0].contrast == pytest.approx(-40, abs=4)
-    # without the ring test, the fragment comes through
-    loose = FoveaDetector(*SIZE, FoveaParams(a=1.0, max_ring_std=255, min_snr=0))
-    for _ in range(3):
-        found = loose.detect(frame)
-    assert (157.0, 41.0) in [(d.x, d.y) for d in found]
+def found_in_six_frames(params: FoveaParams, frame: np.ndarray) -> list[list[tuple]]:
+    """What the detector finds frame by frame while its global adaptation moves."""
+    detector = FoveaDetector(*SIZE, params)
+    return [sorted((d.x, d.y) for d in detector.detect(frame)) for _ in range(6)]
+
+
+def test_a_fragment_beside_a_cloud_edge_is_rejected_by_the_ring_test():
+    # 4 pixels off the edge: beyond the program's 2-pixel halo, inside the 6-pixel ring
+    frame = sky_with_cloud(fragment_column=154)
+    assert found_in_six_frames(FoveaParams(), frame) == [[(61.5, 100.5)]] * 6
+    loose = found_in_six_frames(FoveaParams(max_ring_std=255, min_snr=0), frame)
+    assert loose == [[(61.5, 100.5), (155.0, 41.0)]] * 6
+
+
+@pytest.mark.parametrize("column", [156, 157])
+def test_a_fragment_touching_a_cloud_edge_is_never_a_detection(column):
+    frame = sky_with_cloud(fragment_column=column)
+    assert found_in_six_frames(FoveaParams(), frame) == [[(61.5, 100.5)]] * 6
+
+
+def test_the_dark_object_has_its_contrast():
+    detector = FoveaDetector(*SIZE)
+    (found,) = detector.detect(sky_with_cloud(fragment_column=154))
+    assert found.contrast == pytest.approx(-40, abs=4)
+    assert found.width == 3 and found.height in (2, 3)  # 3 x 2, or closed to 3 x 3
 
 
 def test_cmo_keeps_small_objects_and_drops_straight_edges():
