@@ -37,7 +37,17 @@ def draw(image: np.ndarray, detections: list[Detection], tracks: list[TrackRepor
     return canvas
 
 
-def _box(canvas, x, y, w, h, colour, thickness, margin=3) -> None:
+def _box(
+    canvas: np.ndarray,
+    x: float,
+    y: float,
+    w: float,
+    h: float,
+    colour: tuple[int, int, int],
+    thickness: int,
+    margin: int = 3,
+) -> None:
+    """A rectangle ``margin`` pixels outside the box centred on (x, y)."""
     top_left = (int(x - w / 2 - margin), int(y - h / 2 - margin))
     bottom_right = (int(x + w / 2 + margin), int(y + h / 2 + margin))
     cv2.rectangle(canvas, top_left, bottom_right, colour, thickness)
@@ -62,6 +72,7 @@ class OverlayWriter:
             self.path.mkdir(parents=True, exist_ok=True)
 
     def write(self, number: int, canvas: np.ndarray) -> None:
+        """Add frame ``number``'s overlay."""
         if self.path.suffix.lower() not in self.VIDEO_SUFFIXES:
             cv2.imwrite(str(self.path / f"{number:06d}.png"), canvas)
             return
@@ -74,6 +85,7 @@ class OverlayWriter:
         self.video.write(canvas)
 
     def close(self) -> None:
+        """Finish the video (a folder of PNGs needs nothing)."""
         if self.video is not None:
             self.video.release()
 
