@@ -26,6 +26,11 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".pp
 DEFAULT_FOLDER_FPS = 20.0
 
 
+def image_files(folder: Path) -> list[Path]:
+    """The image files of ``folder`` (by :data:`IMAGE_SUFFIXES`), in name order."""
+    return sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+
+
 @dataclass(frozen=True)
 class Skip:
     """A frame that was not processed, and why."""
@@ -126,7 +131,7 @@ def open_frames(path: str | Path, fps: float | None = None) -> FrameSource:
     if fps is not None and not fps > 0:
         raise ValueError(f"fps: expected a positive frame rate, got {fps}")
     if path.is_dir():
-        files = sorted(p for p in path.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+        files = image_files(path)
         if not files:
             raise ValueError(
                 f"{path}: the folder holds no image file ({', '.join(IMAGE_SUFFIXES)})"

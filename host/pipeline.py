@@ -14,7 +14,6 @@ coasts), one row per confirmed track per frame.
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -28,6 +27,7 @@ from host.detectors.fovea import FoveaDetector, FoveaParams
 from host.device import open_device
 from host.frames import FrameSource, Skip, open_frames
 from host.rig import CameraRig
+from host.tomlfile import read_toml
 from host.tracking import Tracker, TrackerParams, TrackReport
 
 DETECTORS = ("foveacl", "cmo")
@@ -100,17 +100,7 @@ def load_params(path: str | Path) -> dict[str, object]:
     ValueError
         The file is missing, is not TOML, or holds a table instead of a value.
     """
-    if sys.version_info >= (3, 11):
-        import tomllib
-    else:  # pragma: no cover - Python 3.10
-        import tomli as tomllib
-    path = Path(path)
-    try:
-        params = tomllib.loads(path.read_text())
-    except OSError as error:
-        raise ValueError(f"{path}: cannot read the parameter file ({error.strerror})") from None
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: not a TOML file: {error}") from None
+    params, _lines = read_toml(path)
     tables = [key for key, value in params.items() if isinstance(value, dict)]
     if tables:
         raise ValueError(

@@ -147,7 +147,7 @@ def test_parameter_files(tmp_path):
     with pytest.raises(ValueError, match=r"table \[detector\]"):
         load_params(tmp_path / "table.toml")
     (tmp_path / "bad.toml").write_text("a = = 1\n")
-    with pytest.raises(ValueError, match=r"bad\.toml: not a TOML file"):
+    with pytest.raises(ValueError, match=r"bad\.toml: not valid TOML"):
         load_params(tmp_path / "bad.toml")
     with pytest.raises(ValueError, match="cannot read"):
         load_params(tmp_path / "missing.toml")

@@ -38,7 +38,7 @@ import cv2
 import numpy as np
 
 from host.evaluation.motfile import read_mot_rows
-from host.frames import IMAGE_SUFFIXES
+from host.frames import IMAGE_SUFFIXES, image_files
 
 AOT_FILE = "groundtruth.json"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -158,20 +158,20 @@ def load_sequence(folder: str | Path) -> GroundTruth:
     if not entries or fps <= 0 or width < 1 or height < 1:
         raise ValueError(f"{meta_path}: expected frames, a positive fps and a camera size")
     boxes = _read_gt_txt(gt_path, len(entries))
-    image_files = _image_files(folder / "img")
-    if len(image_files) != len(entries):
+    files = _image_files(folder / "img")
+    if len(files) != len(entries):
         raise ValueError(
-            f"{folder / 'img'}: holds {len(image_files)} images, {meta_path} describes "
+            f"{folder / 'img'}: holds {len(files)} images, {meta_path} describes "
             f"{len(entries)} frames"
         )
-    _check_sizes(image_files, width, height)
+    _check_sizes(files, width, height)
     ids = sorted({int(object_id) for object_id in boxes[:, 1]})
     boxes[:, 1] = [ids.index(int(object_id)) for object_id in boxes[:, 1]]
     index = boxes[:, 0].astype(int) - 1
     return GroundTruth(
         folder.name, gt_path, len(entries), fps, width, height, boxes,
         tuple(str(object_id) for object_id in ids), ranges[index], ttcs[index],
-        folder / "img", tuple(image_files),
+        folder / "img", tuple(files),
     )  # fmt: skip
 
 
@@ -194,7 +194,7 @@ def _read_gt_txt(path: Path, frames: int) -> np.ndarray:
 def _image_files(folder: Path) -> list[Path]:
     if not folder.is_dir():
         raise ValueError(f"{folder}: no image folder")
-    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+    files = image_files(folder)
     if not files:
         raise ValueError(f"{folder}: no images ({', '.join(IMAGE_SUFFIXES)})")
     return files
@@ -273,18 +273,18 @@ def _aot_flight(path: Path, root: Path, flight: str, sample: object) -> GroundTr
     ).reshape(-1, 6)
     ranges = np.array([r for *_rest, r in labels], dtype=np.float64)
     images = next((f for f in (root / "Images" / flight, root / flight) if f.is_dir()), None)
-    image_files: list[Path] = []
+    files: list[Path] = []
     if images is not None:
-        image_files = sorted(p for p in images.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
-        if [p.name for p in image_files] != sorted(names):
+        files = image_files(images)
+        if [p.name for p in files] != sorted(names):
             raise ValueError(
-                f"{images}: holds {len(image_files)} images, not the {len(names)} that {path} "
+                f"{images}: holds {len(files)} images, not the {len(names)} that {path} "
                 f"lists for flight {flight}"
             )
-        _check_sizes(image_files, width, height)
+        _check_sizes(files, width, height)
     return GroundTruth(
         flight, path, len(names), fps, width, height, boxes, tuple(objects), ranges,
-        np.full(len(ranges), np.nan), images, tuple(image_files),
+        np.full(len(ranges), np.nan), images, tuple(files),
     )  # fmt: skip
 
 

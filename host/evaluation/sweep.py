@@ -37,15 +37,11 @@ from __future__ import annotations
 
 import itertools
 import re
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
+from host.tomlfile import read_toml
 
 SWEEP_KEYS = ("detector", "params", "grid", "baseline")
 
@@ -78,17 +74,6 @@ class Plan:
 
     detector: str
     sets: tuple[ParameterSet, ...]
-
-
-def _read_toml(path: Path) -> tuple[dict, list[str]]:
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise ValueError(f"{path}: cannot read: {error.strerror}") from None
-    try:
-        return tomllib.loads(text), text.splitlines()
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: not valid TOML: {error}") from None
 
 
 def _line(lines: list[str], table: str | None, key: str | None) -> int:
@@ -157,7 +142,7 @@ def plan(
 
     sweep, lines, path = {}, [], Path(sweep_file or "")
     if sweep_file is not None:
-        sweep, lines = _read_toml(path)
+        sweep, lines = read_toml(path)
         for key in sweep:
             if key not in SWEEP_KEYS:
                 raise ValueError(
