@@ -5,10 +5,9 @@ from __future__ import annotations
 import functools
 
 import pytest
-
-from host import default_device
-from host.catalogue import DeviceSamples
-from host.samples import sample_foveas
+from foveacl import default_device
+from foveacl.profiling.catalogue import DeviceSamples
+from foveacl.profiling.samples import sample_foveas
 
 BATCH_SIZES = (1, 16, 256, 1024)
 

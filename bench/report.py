@@ -4,8 +4,9 @@ Usage: python bench/report.py RESULTS.json OUTPUT.md
 
 Every ratio is between numbers of the same run: foveacl beside OpenCV on this machine, beside the
 NumPy copy that bounds a standalone op's memory traffic, and beside the paper's FPGA as the cycle
-model (host.fpga_model) gives it.  When ``make evaluation`` has written its reports beside
-OUTPUT.md (``evaluation/SUITE/``), the detection results on the simulator's suites are included.
+model (foveacl.machine.cycle_model) gives it.  When ``make evaluation`` has written its reports
+beside OUTPUT.md (``evaluation/SUITE/``), the detection results on the simulator's suites are
+included.
 """
 
 from __future__ import annotations
@@ -19,12 +20,11 @@ from pathlib import Path
 
 import cv2
 import pyopencl as cl
-
-from host import default_device
-from host.catalogue import OPS
-from host.fpga_model import FpgaModel, Stream, frame_budget
-from host.isa import load_program
-from host.samples import sample_foveas
+from foveacl import default_device
+from foveacl.isa import load_program
+from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget
+from foveacl.profiling.catalogue import OPS
+from foveacl.profiling.samples import sample_foveas
 
 COMMAND = "make bench"
 WINDOW_BINARY = (

@@ -2,10 +2,11 @@
 
 The frames: the paper's 5-camera rig, a head-on intruder at 2500 m in the centre camera against
 cumulus, the other cameras broken cloud, clear sky, overcast and cumulus (different seeds), each
-simulated and stitched with :meth:`host.rig.CameraRig.build_mosaic`.  Each round runs a fresh
-pipeline over the sequence (decoding excluded: the frames are in memory), so the global adaptation
-starts from its default as it would in flight.  ``bench/report.py`` turns the times into frames per
-second beside the paper's 20 frames per second (120 MB/s of mosaic) and the FPGA budget model.
+simulated and stitched with :meth:`foveacl.frontend.rig.CameraRig.build_mosaic`.  Each round runs a
+fresh pipeline over the sequence (decoding excluded: the frames are in memory), so the global
+adaptation starts from its default as it would in flight.  ``bench/report.py`` turns the times into
+frames per second beside the paper's 20 frames per second (120 MB/s of mosaic) and the FPGA budget
+model.
 """
 
 from __future__ import annotations
@@ -17,11 +18,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-
-from host.pipeline import Pipeline
-from host.rig import PAPER_RIG
-from host.sim.geometry import Encounter
-from host.sim.sequence import Scenario, render
+from foveacl.frontend.rig import PAPER_RIG
+from foveacl.pipeline import Pipeline
+from foveacl.sim.geometry import Encounter
+from foveacl.sim.sequence import Scenario, render
 
 FRAMES = 12
 ROUNDS = 3

@@ -10,10 +10,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-
-from host.placement import place_foveas
-from host.preprocess import CENTRE_SURROUND, Preprocessor
-from host.samples import cloudy_sequence
+from foveacl.frontend.placement import place_foveas
+from foveacl.frontend.preprocess import CENTRE_SURROUND, Preprocessor
+from foveacl.profiling.samples import cloudy_sequence
 
 FRAMES = {"1920x1080": (1920, 1080), "4650x1280": (4650, 1280)}
 ROUNDS = 7

@@ -38,6 +38,8 @@ import struct
 from dataclasses import dataclass
 from pathlib import Path
 
+from foveacl.errors import InputValueError
+
 PROGRAMS = Path(__file__).with_name("programs")
 """Built-in programs: ``host/programs/NAME.fovea``."""
 
@@ -163,7 +165,7 @@ class Instruction:
         b = self.sources[1] if len(self.sources) > 1 else 0
         for name, value in (("source A", a), ("source B", b), ("target", self.target)):
             if not 0 <= value < 32:
-                raise ValueError(f"{self.where()}: {name} slot {value} does not fit 5 bits")
+                raise InputValueError(f"{self.where()}: {name} slot {value} does not fit 5 bits")
         imm = struct.unpack("<I", struct.pack("<f", self.immediate))[0]
         return (
             UNITS.index(op.unit) << 60
@@ -188,9 +190,9 @@ class Instruction:
         unit, code = word >> 60 & 0xF, word >> 54 & 0x3F
         op = _BY_CODE.get((unit, code))
         if op is None:
-            raise ValueError(f"word {word:#018x}: unknown unit {unit} / opcode {code}")
+            raise InputValueError(f"word {word:#018x}: unknown unit {unit} / opcode {code}")
         if word >> 32 & 0x1F:
-            raise ValueError(f"word {word:#018x}: reserved bits 36..32 are set")
+            raise InputValueError(f"word {word:#018x}: reserved bits 36..32 are set")
         sources = (word >> 49 & 0x1F, word >> 44 & 0x1F)[: len(op.sources)]
         (immediate,) = struct.unpack("<f", struct.pack("<I", word & 0xFFFFFFFF))
         return cls(
@@ -242,50 +244,52 @@ def assemble(text: str) -> list[Instruction]:
             continue
         if line == "repeat":
             if pending_repeat:
-                raise ValueError(f"line {number}: two repeats in a row open no instruction")
+                raise InputValueError(f"line {number}: two repeats in a row open no instruction")
             pending_repeat = True
             continue
         match = _LINE.fullmatch(line)
         if not match:
-            raise ValueError(
+            raise InputValueError(
                 f"line {number}: cannot parse {line!r}; expected "
                 "'unit.op SRC[, SRC] [-> TARGET] [= IMMEDIATE] [until !change]'"
             )
         op = OPCODES.get(match["opcode"])
         if op is None:
-            raise ValueError(f"line {number}: unknown opcode {match['opcode']!r}")
+            raise InputValueError(f"line {number}: unknown opcode {match['opcode']!r}")
         sources = [s.strip() for s in match["sources"].split(",")]
         if len(sources) != len(op.sources):
-            raise ValueError(
+            raise InputValueError(
                 f"line {number}: {op.mnemonic} takes {len(op.sources)} source slot(s), "
                 f"got {len(sources)}"
             )
         for slot, kind in zip(sources, op.sources, strict=True):
             if slot[0] != kind:
-                raise ValueError(
+                raise InputValueError(
                     f"line {number}: source {slot} of {op.mnemonic} must be a {kind}-slot"
                 )
         target = match["target"]
         if op.target and target is None:
-            raise ValueError(f"line {number}: {op.mnemonic} needs a target slot (-> {op.target}N)")
+            raise InputValueError(
+                f"line {number}: {op.mnemonic} needs a target slot (-> {op.target}N)"
+            )
         if not op.target and target is not None:
-            raise ValueError(f"line {number}: {op.mnemonic} has no target")
+            raise InputValueError(f"line {number}: {op.mnemonic} has no target")
         if target is not None and target[0] != op.target:
-            raise ValueError(
+            raise InputValueError(
                 f"line {number}: target {target} of {op.mnemonic} must be a {op.target}-slot"
             )
         immediate = 0.0
         if op.immediate:
             if match["immediate"] is None:
-                raise ValueError(f"line {number}: {op.mnemonic} needs '= {op.immediate}'")
+                raise InputValueError(f"line {number}: {op.mnemonic} needs '= {op.immediate}'")
             try:
                 immediate = float(match["immediate"])
             except ValueError:
-                raise ValueError(
+                raise InputValueError(
                     f"line {number}: immediate {match['immediate']!r} is not a number"
                 ) from None
         elif match["immediate"] is not None:
-            raise ValueError(f"line {number}: {op.mnemonic} takes no immediate")
+            raise InputValueError(f"line {number}: {op.mnemonic} takes no immediate")
         until = match["until"] is not None
         program.append(
             Instruction(
@@ -304,7 +308,7 @@ def assemble(text: str) -> list[Instruction]:
             open_loops.pop()
         pending_repeat = False
     if pending_repeat:
-        raise ValueError("end of program: 'repeat' is not followed by an instruction")
+        raise InputValueError("end of program: 'repeat' is not followed by an instruction")
     loops(program)
     return program
 
@@ -324,10 +328,10 @@ def loops(program: list[Instruction]) -> dict[int, int]:
             open_loops.append(index)
         if instruction.until_no_change:
             if not open_loops:
-                raise ValueError(f"{instruction.where()}: 'until !change' closes no open loop")
+                raise InputValueError(f"{instruction.where()}: 'until !change' closes no open loop")
             ends[index] = open_loops.pop()
     if open_loops:
-        raise ValueError(
+        raise InputValueError(
             f"{program[open_loops[-1]].where()}: the loop opened here has no 'until !change'"
         )
     return ends
@@ -370,11 +374,11 @@ def load_program(spec: str) -> list[Instruction]:
     if not path.is_file():
         path = PROGRAMS / f"{spec}.fovea"
     if not path.is_file():
-        raise ValueError(
+        raise InputValueError(
             f"program: {spec!r} is neither a program file nor a built-in program "
             f"({', '.join(builtin_programs())})"
         )
     try:
         return assemble(path.read_text())
     except ValueError as error:
-        raise ValueError(f"{path.name}: {error}") from None
+        raise InputValueError(f"{path.name}: {error}") from None

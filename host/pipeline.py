@@ -2,9 +2,9 @@
 
 A :class:`Pipeline` joins a detector (``foveacl``: the fovea processors, or ``cmo``: the
 close-minus-open baseline) and the tracker.  Parameters are one flat namespace: every field of the
-detector's parameter class (:class:`host.detectors.fovea.FoveaParams` or
-:class:`host.detectors.cmo.CmoParams`) and of :class:`host.tracking.TrackerParams`; a parameter file
-is a TOML file of ``name = value`` lines (see :func:`load_params`).
+detector's parameter class (:class:`foveacl.detect.fovea.FoveaParams` or
+:class:`foveacl.detect.cmo.CmoParams`) and of :class:`foveacl.track.tracking.TrackerParams`; a
+parameter file is a TOML file of ``name = value`` lines (see :func:`load_params`).
 
 Output rows are MOTChallenge result rows ``frame,id,x,y,w,h,conf,-1,-1,-1``: frames from 1,
 ``id`` the confirmed track's id, the pixel box of its detection (its predicted box while it
@@ -20,15 +20,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
-from host.detection import Detection
-from host.detectors.cmo import CmoDetector, CmoParams
-from host.detectors.fovea import FoveaDetector, FoveaParams
-from host.device import open_device
-from host.frames import FrameSource, Skip, open_frames
-from host.rig import CameraRig
-from host.tomlfile import read_toml
-from host.tracking import Tracker, TrackerParams, TrackReport
+from foveacl.detect.cmo import CmoDetector, CmoParams
+from foveacl.detect.detection import Detection
+from foveacl.detect.fovea import FoveaDetector, FoveaParams
+from foveacl.errors import InputValueError
+from foveacl.frontend.rig import CameraRig
+from foveacl.io.frames import FrameSource, Skip, open_frames
+from foveacl.io.tomlfile import read_toml
+from foveacl.runtime.device import open_device
+from foveacl.track.tracking import Tracker, TrackerParams, TrackReport
 
 DETECTORS = ("foveacl", "cmo")
 """Detector names, the default first."""
@@ -38,7 +38,7 @@ _DETECTOR_PARAMS = {"foveacl": FoveaParams, "cmo": CmoParams}
 
 def _check_detector(name: str) -> type:
     if name not in _DETECTOR_PARAMS:
-        raise ValueError(f"detector: expected one of {', '.join(DETECTORS)}, got {name!r}")
+        raise InputValueError(f"detector: expected one of {', '.join(DETECTORS)}, got {name!r}")
     return _DETECTOR_PARAMS[name]
 
 
@@ -71,7 +71,7 @@ def split_params(
     known = detector_defaults(name)
     unknown = sorted(set(params) - set(known))
     if unknown:
-        raise ValueError(
+        raise InputValueError(
             f"parameter {unknown[0]!r} does not exist for detector {name!r}; known: "
             f"{', '.join(sorted(known))}"
         )
@@ -80,12 +80,12 @@ def split_params(
         if isinstance(default, bool) != isinstance(value, bool) or not isinstance(
             value, (type(default), int) if isinstance(default, float) else type(default)
         ):
-            raise ValueError(
+            raise InputValueError(
                 f"parameter {key!r}: expected {type(default).__name__}, like its default "
                 f"{default!r}, got {value!r}"
             )
         if isinstance(value, float) and not np.isfinite(value):
-            raise ValueError(f"parameter {key!r}: expected a finite number, got {value!r}")
+            raise InputValueError(f"parameter {key!r}: expected a finite number, got {value!r}")
     tracker_names = {f.name for f in dataclasses.fields(TrackerParams)}
     detector_values = {k: v for k, v in params.items() if k not in tracker_names}
     tracker_values = {k: v for k, v in params.items() if k in tracker_names}
@@ -103,7 +103,7 @@ def load_params(path: str | Path) -> dict[str, object]:
     params, _lines = read_toml(path)
     tables = [key for key, value in params.items() if isinstance(value, dict)]
     if tables:
-        raise ValueError(
+        raise InputValueError(
             f"{path}: a parameter file holds name = value lines only, found table [{tables[0]}]"
         )
     return params
@@ -156,7 +156,7 @@ class Pipeline:
         detector_params, tracker_params = split_params(detector, params)
         self.rig = rig or CameraRig.single(width, height)
         if (self.rig.mosaic_width, self.rig.mosaic_height) != (width, height):
-            raise ValueError(
+            raise InputValueError(
                 f"rig: its mosaic is {self.rig.mosaic_width}x{self.rig.mosaic_height}, the frames "
                 f"are {width}x{height}"
             )

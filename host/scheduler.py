@@ -2,9 +2,10 @@
 
 Fovea memory is a fixed set of slots per fovea context, like BRAM: ``g0``..``g3`` gray and
 ``b0``..``b15`` binary by default (the paper's configuration, from
-:class:`~host.fpga_model.FpgaModel`).  ``g0`` holds the foveas; every other slot starts zero.
-:meth:`SoftCore.run` checks a whole program (see :mod:`host.isa`) before it starts, then issues it
-over every fovea of the batch.
+:class:`~foveacl.machine.cycle_model.FpgaModel`).  ``g0`` holds the foveas; every other slot starts
+zero.
+:meth:`SoftCore.run` checks a whole program (see :mod:`foveacl.isa`) before it starts, then issues
+it over every fovea of the batch.
 
 Control flow is per fovea, as on the FPGA where the soft core decides for each fovea: a loop
 (``repeat`` ... ``until !change``) runs again only for the foveas whose closing instruction changed
@@ -40,14 +41,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pyopencl as cl
-
-from host import binary, gray
-from host.batch import BinaryBatch, GrayBatch
-from host.device import DeviceContext, default_device, device_seconds
-from host.fpga_model import FpgaModel
-from host.isa import MAX_LOOP_ITERATIONS, OPCODES, Instruction, encode, loops
-from host.launch import launch
-from host.status import Flags
+from foveacl.errors import InputValueError
+from foveacl.isa import MAX_LOOP_ITERATIONS, OPCODES, Instruction, encode, loops
+from foveacl.machine.cycle_model import FpgaModel
+from foveacl.ops import binary, gray
+from foveacl.runtime.batch import BinaryBatch, GrayBatch
+from foveacl.runtime.device import DeviceContext, default_device, device_seconds
+from foveacl.runtime.launch import launch
+from foveacl.runtime.status import Flags
 
 MODES = ("step", "batched", "fused")
 """Execution modes, all bit-identical in every slot and flag."""
@@ -211,7 +212,7 @@ class SoftCore:
     model : FpgaModel, optional
         Slot counts and costs; default: the paper's FPGA.
     device : DeviceContext, optional
-        Where numpy foveas are uploaded; default: :func:`host.default_device`.
+        Where numpy foveas are uploaded; default: :func:`foveacl.default_device`.
     max_foveas : int, optional
         Fovea contexts the memory holds at once; default: as many as fit in a quarter of the
         device's global memory.
@@ -250,7 +251,7 @@ class SoftCore:
         )
         limit = max_foveas or self.device.device.global_mem_size // 4 // context_bytes
         if self.count > limit:
-            raise ValueError(
+            raise InputValueError(
                 f"foveas: {self.count} fovea contexts of {context_bytes // 1024} KiB do not fit "
                 f"the fovea memory, which holds {limit}; run the batch in parts"
             )
@@ -267,7 +268,7 @@ class SoftCore:
         slots = {"g": self.gray_slots, "b": self.binary_slots}.get(name[:1])
         index = name[1:]
         if slots is None or not index.isdigit() or int(index) >= len(slots):
-            raise ValueError(
+            raise InputValueError(
                 f"slot {name!r} does not exist: gray slots are g0..g{len(self.gray_slots) - 1}, "
                 f"binary slots b0..b{len(self.binary_slots) - 1}"
             )
@@ -284,14 +285,14 @@ class SoftCore:
             unbalanced loops.
         """
         if not program:
-            raise ValueError("program: no instructions")
+            raise InputValueError("program: no instructions")
         for instruction in program:
             where = instruction.where()
             opcode = OPCODES.get(instruction.opcode)
             if opcode is None:
-                raise ValueError(f"{where}: unknown opcode; known: {', '.join(OPCODES)}")
+                raise InputValueError(f"{where}: unknown opcode; known: {', '.join(OPCODES)}")
             if len(instruction.sources) != len(opcode.sources):
-                raise ValueError(
+                raise InputValueError(
                     f"{where}: takes {len(opcode.sources)} source slot(s), "
                     f"got {len(instruction.sources)}"
                 )
@@ -300,11 +301,11 @@ class SoftCore:
                 try:
                     self.slot(name)
                 except ValueError as error:
-                    raise ValueError(f"{where}: {error}") from None
+                    raise InputValueError(f"{where}: {error}") from None
             if instruction.target_slot() in instruction.source_slots():
-                raise ValueError(f"{where}: the target slot must differ from the sources")
+                raise InputValueError(f"{where}: the target slot must differ from the sources")
             if instruction.until_no_change and opcode.target != "b":
-                raise ValueError(
+                raise InputValueError(
                     f"{where}: 'until !change' reads the change flag of a binary result; "
                     f"{opcode.mnemonic} has none"
                 )
@@ -321,7 +322,7 @@ class SoftCore:
             A loop did not settle within ``max_loop_iterations`` passes.
         """
         if mode not in MODES:
-            raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
+            raise InputValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
         program = list(program)
         loop_starts = self.check(program)
         if mode == "fused":
@@ -450,13 +451,13 @@ class SoftCore:
 
     def _check_fused(self, program: list[Instruction]) -> None:
         if self.model.gray_slots > FUSED_GRAY_SLOTS or self.model.binary_slots > FUSED_BINARY_SLOTS:
-            raise ValueError(
+            raise InputValueError(
                 f"mode fused: built for at most {FUSED_GRAY_SLOTS} gray and {FUSED_BINARY_SLOTS} "
                 "binary slots; use batched for larger fovea contexts"
             )
         local = self.device.device.local_mem_size
         if local < FUSED_LOCAL_BYTES:
-            raise ValueError(
+            raise InputValueError(
                 f"mode fused: needs {FUSED_LOCAL_BYTES // 1024} KiB of local memory per fovea, "
                 f"{self.device.name} has {local // 1024} KiB; use batched"
             )
@@ -466,13 +467,13 @@ class SoftCore:
             deepest = max(deepest, depth)
             depth -= instruction.until_no_change
         if deepest > FUSED_MAX_LOOP_DEPTH:
-            raise ValueError(
+            raise InputValueError(
                 f"mode fused: loops nest {deepest} deep, the interpreter holds "
                 f"{FUSED_MAX_LOOP_DEPTH}"
             )
         limit = self.device.device.max_constant_buffer_size // 8
         if len(program) > limit:
-            raise ValueError(f"mode fused: {len(program)} instructions exceed {limit} words")
+            raise InputValueError(f"mode fused: {len(program)} instructions exceed {limit} words")
 
     def _issue(
         self,

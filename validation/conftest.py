@@ -7,8 +7,7 @@ import shutil
 
 import numpy as np
 import pytest
-
-from host import default_device
+from foveacl import default_device
 
 REQUIRE_TOOLS = os.environ.get("FOVEACL_REQUIRE_TOOLS") == "1"
 """Set by .ci/run: a missing external tool (oclgrind, clang) fails its test instead of skipping."""

@@ -10,12 +10,13 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-
-from host import BinaryBatch, GrayBatch, binary, default_device, gray, preprocess, reference
-from host.cloud_edge import ring_probe
-from host.isa import assemble
-from host.placement import place_foveas
-from host.scheduler import SoftCore
+from foveacl import BinaryBatch, GrayBatch, binary, default_device, gray
+from foveacl.detect.cloud_edge import ring_probe
+from foveacl.frontend import preprocess
+from foveacl.frontend.placement import place_foveas
+from foveacl.isa import assemble
+from foveacl.ops import reference
+from foveacl.scheduler import SoftCore
 
 FUSED = assemble("""
 gray.local_average g0 -> g1

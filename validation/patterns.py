@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-
-from host.checks import FOVEA
+from foveacl.runtime.checks import FOVEA
 
 
 def structured_binary() -> np.ndarray:

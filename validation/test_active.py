@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from host import BinaryBatch, GrayBatch, binary, gray, reference
+from foveacl import BinaryBatch, GrayBatch, binary, gray
+from foveacl.ops import reference
 
 MASK = np.array([True, False, True, True, False])
 

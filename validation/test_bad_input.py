@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from host import BinaryBatch, GrayBatch, binary, gray
+from foveacl import BinaryBatch, GrayBatch, binary, gray
 
 GOOD_GRAY = np.zeros((2, 128, 128), np.float32)
 GOOD_BINARY = np.zeros((2, 128, 128), bool)

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from foveacl import BinaryBatch, binary
+from foveacl.ops import reference
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from host import BinaryBatch, binary, reference
 from validation.patterns import structured_binary
 
 UNARY = {

@@ -6,12 +6,11 @@ import json
 
 import numpy as np
 import pytest
-
-from host.budget import FrameScheduler, measure_budget
-from host.cli import main
-from host.fpga_model import FpgaModel, Stream
-from host.isa import assemble, load_program
-from host.samples import sample_foveas
+from foveacl.cli import main
+from foveacl.isa import assemble, load_program
+from foveacl.machine.cycle_model import FpgaModel, Stream
+from foveacl.profiling.budget import FrameScheduler, measure_budget
+from foveacl.profiling.samples import sample_foveas
 
 THREE_HD = Stream.parse("3x1920x1080@16.6")
 PAPER = load_program("paper")
@@ -129,7 +128,7 @@ def test_trace_command_writes_model_and_measured_tracks(tmp_path, capsys):
 
 def test_model_overlaps_the_gray_and_binary_units():
     """In the modelled trace a binary op may start while the gray unit is still busy."""
-    from host.trace import frame_events
+    from foveacl.profiling.trace import frame_events
 
     program = assemble("gray.threshold g0 -> b0 = 1\ngray.abs g0 -> g1\nbinary.not b0 -> b1\n")
     scheduler = FrameScheduler(THREE_HD, program, mode="step")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from host.cli import main
+from foveacl.cli import main
 
 
 def test_devices_lists_pocl(capsys):

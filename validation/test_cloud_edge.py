@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from host import reference
-from host.cloud_edge import ring_probe
-from host.preprocess import DeviceFrame
+from foveacl.detect.cloud_edge import ring_probe
+from foveacl.frontend.preprocess import DeviceFrame
+from foveacl.ops import reference
 
 
 def probe(frame: np.ndarray, probes) -> np.ndarray:

@@ -8,12 +8,11 @@ import cv2
 import numpy as np
 import pyopencl as cl
 import pytest
-
-from host.cli import main
-from host.detectors.fovea import FoveaDetector
-from host.rig import CameraRig
-from host.sim.geometry import Encounter
-from host.sim.sequence import Camera, Scenario, render
+from foveacl.cli import main
+from foveacl.detect.fovea import FoveaDetector
+from foveacl.frontend.rig import CameraRig
+from foveacl.sim.geometry import Encounter
+from foveacl.sim.sequence import Camera, Scenario, render
 
 
 @pytest.fixture(scope="module")

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from host.detectors.cmo import CmoDetector, CmoParams
-from host.detectors.fovea import FoveaDetector, FoveaParams
-from host.pipeline import (
+from foveacl.detect.cmo import CmoDetector, CmoParams
+from foveacl.detect.fovea import FoveaDetector, FoveaParams
+from foveacl.frontend.rig import CameraRig
+from foveacl.pipeline import (
     DETECTORS,
     Pipeline,
     detect_sequence,
@@ -15,9 +15,8 @@ from host.pipeline import (
     load_params,
     split_params,
 )
-from host.rig import CameraRig
-from host.sim.geometry import Encounter
-from host.sim.sequence import Camera, Scenario, render
+from foveacl.sim.geometry import Encounter
+from foveacl.sim.sequence import Camera, Scenario, render
 
 SIZE = (256, 192)
 

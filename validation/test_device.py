@@ -5,11 +5,16 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import foveacl.runtime.device
 import pyopencl as cl
 import pytest
-
-import host.device
-from host import KernelBuildError, NoOpenCLPlatformError, default_device, list_devices, open_device
+from foveacl import (
+    KernelBuildError,
+    NoOpenCLPlatformError,
+    default_device,
+    list_devices,
+    open_device,
+)
 
 
 def test_default_device_is_pocl_cpu_and_is_reused(monkeypatch):
@@ -43,10 +48,10 @@ def test_no_platform_says_how_to_install_pocl(monkeypatch):
     def no_platform():
         raise cl.LogicError("clGetPlatformIDs failed: PLATFORM_NOT_FOUND_KHR")
 
-    monkeypatch.setattr(host.device.cl, "get_platforms", no_platform)
+    monkeypatch.setattr(foveacl.runtime.device.cl, "get_platforms", no_platform)
     with pytest.raises(NoOpenCLPlatformError, match=r"pip install pocl-binary-distribution"):
         open_device("0:0")
-    monkeypatch.setattr(host.device.cl, "get_platforms", lambda: [])
+    monkeypatch.setattr(foveacl.runtime.device.cl, "get_platforms", lambda: [])
     with pytest.raises(NoOpenCLPlatformError, match=r"no OpenCL platform found"):
         list_devices()
 
@@ -57,7 +62,7 @@ def test_no_platform_from_the_command_line():
         "import sys, pyopencl\n"
         "def none(): raise pyopencl.LogicError('clGetPlatformIDs failed: PLATFORM_NOT_FOUND_KHR')\n"
         "pyopencl.get_platforms = none\n"
-        "from host.cli import main\n"
+        "from foveacl.cli import main\n"
         "sys.exit(main(['devices']))\n"
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
@@ -85,7 +90,7 @@ def test_build_failure_carries_file_name_and_log(device, tmp_path, monkeypatch):
     (tmp_path / "common").mkdir()
     (tmp_path / "common" / "foveacl.h").write_text("")
     (tmp_path / "broken.cl").write_text("__kernel void k(__global int *a) { a[0] = b; }\n")
-    monkeypatch.setattr("host.kernel_cache.kernel_root", lambda: tmp_path)
+    monkeypatch.setattr("foveacl.runtime.kernel_cache.kernel_root", lambda: tmp_path)
     cache = type(device.kernels)(device.context)
     with pytest.raises(KernelBuildError) as raised:
         cache.program("broken.cl")

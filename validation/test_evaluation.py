@@ -8,14 +8,13 @@ import math
 import cv2
 import numpy as np
 import pytest
-
-from host.evaluation.aot import AotRule, aot_counts, aot_metrics
-from host.evaluation.evaluation import evaluate
-from host.evaluation.groundtruth import discover, load_aot, load_sequence
-from host.evaluation.matching import MATCH_IOU, extended_iou, grown_iou, iou
-from host.evaluation.metrics import Rule, evaluate_sequence
-from host.evaluation.results import load_results
-from host.evaluation.sweep import plan
+from foveacl.evaluation.aot import AotRule, aot_counts, aot_metrics
+from foveacl.evaluation.evaluation import evaluate
+from foveacl.evaluation.groundtruth import discover, load_aot, load_sequence
+from foveacl.evaluation.matching import MATCH_IOU, extended_iou, grown_iou, iou
+from foveacl.evaluation.metrics import Rule, evaluate_sequence
+from foveacl.evaluation.results import load_results
+from foveacl.evaluation.sweep import plan
 
 FPS = 10.0
 

@@ -9,12 +9,11 @@ import math
 import cv2
 import distributed
 import pytest
-
-from host.cli import main
-from host.evaluation.evaluation import evaluate
-from host.evaluation.groundtruth import discover
-from host.sim.geometry import Encounter
-from host.sim.sequence import Camera, Scenario, render
+from foveacl.cli import main
+from foveacl.evaluation.evaluation import evaluate
+from foveacl.evaluation.groundtruth import discover
+from foveacl.sim.geometry import Encounter
+from foveacl.sim.sequence import Camera, Scenario, render
 
 SWEEP = 'detector = "cmo"\n[params]\nmax_coast = 5\n[grid]\nthreshold = [12.0, 40.0]\n'
 PLOTS = ("detection_rate_vs_range.png", "first_detection_range.png", "tradeoff.png")

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import pytest
-
-from host.fpga_model import FpgaModel, Stream, frame_budget
+from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget
 
 PAPER = FpgaModel()
 THREE_HD = Stream.parse("3x1920x1080@16.6")

@@ -5,8 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-
-from host.frames import open_frames
+from foveacl.io.frames import open_frames
 
 
 def write_video(path, frames: int, size=(64, 48), fps=25.0) -> None:

@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
-
-from host.isa import (
+from foveacl.isa import (
     MAX_LOOP_ITERATIONS,
     OPCODES,
     Instruction,
@@ -18,6 +15,8 @@ from host.isa import (
     load_program,
     loops,
 )
+from hypothesis import given
+from hypothesis import strategies as st
 
 PROGRAM = """
 gray.local_average g0 -> g1      # smooth

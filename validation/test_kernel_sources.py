@@ -7,8 +7,8 @@ import subprocess
 
 import pyopencl as cl
 import pytest
+from foveacl.runtime.kernel_cache import kernel_root
 
-from host.kernel_cache import kernel_root
 from validation.conftest import require_tool
 
 ROOT = kernel_root()

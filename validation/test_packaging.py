@@ -14,20 +14,20 @@ ROOT = Path(__file__).resolve().parent.parent
 
 SMOKE = """
 import sys, numpy as np, cv2
-import host
-from host import gray
-from host.kernel_cache import kernel_root
-assert host.__file__.startswith(sys.prefix), host.__file__
+import foveacl
+from foveacl import gray
+from foveacl.runtime.kernel_cache import kernel_root
+assert foveacl.__file__.startswith(sys.prefix), foveacl.__file__
 assert str(kernel_root()).startswith(sys.prefix), kernel_root()
 x = np.random.default_rng(0).integers(0, 256, (2, 128, 128)).astype(np.float32)
 ref = np.stack([cv2.blur(f, (3, 3), borderType=cv2.BORDER_REPLICATE) for f in x])
 assert np.array_equal(gray.local_average(x), ref)
-from host.isa import load_program
-from host.scheduler import SoftCore
+from foveacl.isa import load_program
+from foveacl.scheduler import SoftCore
 core = SoftCore(x)
 report = core.run(load_program("paper"), "fused")
 assert report.ops("binary") == 2 * 50
-from host.preprocess import Preprocessor
+from foveacl.frontend.preprocess import Preprocessor
 frame = np.random.default_rng(1).integers(0, 256, (100, 150)).astype(np.uint8)
 assert Preprocessor(150, 100, g=0.0, adapt=False).run(frame).batch.count >= 1
 print("installed kernels at", kernel_root())
@@ -55,10 +55,10 @@ def test_wheel_installs_and_runs_an_op(tmp_path):
     )
     (wheel,) = wheels.glob("foveacl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    for shipped in ("host/kernels/common/foveacl.h", "host/kernels/binary/erode.cl",
-                    "host/kernels/softcore/fused.cl", "host/programs/paper.fovea",
-                    "host/kernels/preproc/frame.h", "host/kernels/preproc/contrast.cl",
-                    "host/kernels/dma/cutout.cl"):  # fmt: skip
+    for shipped in ("foveacl/kernels/common/foveacl.h", "foveacl/kernels/binary/erode.cl",
+                    "foveacl/kernels/softcore/fused.cl", "foveacl/programs/paper.fovea",
+                    "foveacl/kernels/preproc/frame.h", "foveacl/kernels/preproc/contrast.cl",
+                    "foveacl/kernels/dma/cutout.cl"):  # fmt: skip
         assert shipped in names, shipped
 
     venv = tmp_path / "venv"

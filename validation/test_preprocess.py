@@ -5,9 +5,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-
-from host import preprocess
-from host.preprocess import CENTRE_SURROUND, TILE
+from foveacl.frontend import preprocess
+from foveacl.frontend.preprocess import CENTRE_SURROUND, TILE
 
 SIZES = [(64, 64), (37, 100), (33, 65), (1, 1), (130, 7), (480, 640)]
 
@@ -155,7 +154,7 @@ def test_the_kernel_files_default_contrast_mask_is_the_hosts():
     """contrast.cl builds alone (an HLS port) with the same default mask the host passes."""
     import re
 
-    from host.kernel_cache import kernel_root
+    from foveacl.runtime.kernel_cache import kernel_root
 
     text = (kernel_root() / "preproc" / "contrast.cl").read_text()
     body = re.search(r"#define CONTRAST_K\s*\\\n(.*?)\n#endif", text, re.S).group(1)

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from host.rig import PAPER_RIG, CameraRig
+from foveacl.frontend.rig import PAPER_RIG, CameraRig
 
 
 def test_the_papers_rig():

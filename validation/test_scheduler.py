@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from host import reference, scheduler
-from host.fpga_model import FpgaModel, Stream, frame_budget
-from host.isa import Instruction, assemble, load_program
-from host.samples import sample_foveas
-from host.scheduler import MODES, NonTerminatingProgramError, SoftCore
+from foveacl import scheduler
+from foveacl.isa import Instruction, assemble, load_program
+from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget
+from foveacl.ops import reference
+from foveacl.profiling.samples import sample_foveas
+from foveacl.scheduler import MODES, NonTerminatingProgramError, SoftCore
 
 DETECT = assemble("""
 gray.local_average g0 -> g1

@@ -7,12 +7,11 @@ import json
 import cv2
 import numpy as np
 import pytest
-
-from host.cli import main
-from host.sim.geometry import GEOMETRIES, Encounter
-from host.sim.sequence import Camera, Scenario, render
-from host.sim.sky import SKIES
-from host.sim.suite import SUITES, render_suite
+from foveacl.cli import main
+from foveacl.sim.geometry import GEOMETRIES, Encounter
+from foveacl.sim.sequence import Camera, Scenario, render
+from foveacl.sim.sky import SKIES
+from foveacl.sim.suite import SUITES, render_suite
 
 SMALL = Camera(200, 240, 0.05)
 

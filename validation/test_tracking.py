@@ -7,10 +7,9 @@ import math
 
 import numpy as np
 import pytest
-
-from host.detection import Detection
-from host.rig import CameraRig
-from host.tracking import KalmanFilter, Tracker, TrackerParams, fit_approach
+from foveacl.detect.detection import Detection
+from foveacl.frontend.rig import CameraRig
+from foveacl.track.tracking import KalmanFilter, Tracker, TrackerParams, fit_approach
 
 FPS = 20.0
 DEG_PER_PX = 0.05

@@ -6,7 +6,7 @@ airborne-detection starter kit's ``Overview.md``) and its reference code,
 ``core/metrics/airborne_metrics/{calculate_encounters, match_groundtruth_results,
 calculate_airborne_metrics}.py`` (Amazon, 2020), which fixes what the text leaves open.
 
-Matching (see :mod:`host.evaluation.matching`): extended IoU; a report *matches* an object at
+Matching (see :mod:`foveacl.evaluation.matching`): extended IoU; a report *matches* an object at
 eIoU >= 0.2, is *no match* for it below 0.02, "don't care" between.  Every labelled object counts
 here, planned aircraft, unplanned aircraft and birds alike.
 
@@ -44,10 +44,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
-
-from host.evaluation.groundtruth import GroundTruth
-from host.evaluation.matching import AOT_MATCH_IOU, AOT_NO_MATCH_IOU, extended_iou
-from host.evaluation.results import COLUMNS
+from foveacl.evaluation.groundtruth import GroundTruth
+from foveacl.evaluation.matching import AOT_MATCH_IOU, AOT_NO_MATCH_IOU, extended_iou
+from foveacl.evaluation.results import COLUMNS
 
 
 @dataclass(frozen=True)

@@ -9,12 +9,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from host.evaluation.groundtruth import discover
-from host.evaluation.jobs import Job, run_jobs
-from host.evaluation.metrics import Rule
-from host.evaluation.results import load_results, result_file
-from host.evaluation.sweep import ParameterSet, plan
-from host.evaluation.tables import Report, build_report
+from foveacl.errors import InputValueError
+from foveacl.evaluation.groundtruth import discover
+from foveacl.evaluation.jobs import Job, run_jobs
+from foveacl.evaluation.metrics import Rule
+from foveacl.evaluation.results import load_results, result_file
+from foveacl.evaluation.sweep import ParameterSet, plan
+from foveacl.evaluation.tables import Report, build_report
 
 RESULTS_SET = "results"
 """The one parameter set's name when result files are evaluated."""
@@ -40,17 +41,17 @@ def evaluate(
     ----------
     sequences : path
         A sequence folder, a folder of them, or an AOT folder (see
-        :func:`host.evaluation.groundtruth.discover`).
+        :func:`foveacl.evaluation.groundtruth.discover`).
     results : path, optional
         A folder with one MOTChallenge ``SEQUENCE.txt`` per sequence; without it the detector runs.
     detector, params_file, sweep_file :
-        The detector and its parameter sets (see :mod:`host.evaluation.sweep`).
+        The detector and its parameter sets (see :mod:`foveacl.evaluation.sweep`).
     device : str, optional
         The OpenCL device spec every worker opens.
     workers, scheduler :
-        Where the jobs run (see :mod:`host.evaluation.jobs`).
+        Where the jobs run (see :mod:`foveacl.evaluation.jobs`).
     rule : Rule, optional
-        How the metrics are taken (default :class:`~host.evaluation.metrics.Rule`).
+        How the metrics are taken (default :class:`~foveacl.evaluation.metrics.Rule`).
     overlays : bool
         Draw each sequence's contact sheet (for sequences with images).
     baseline : str, optional
@@ -68,7 +69,7 @@ def evaluate(
         given["--device"], given["--baseline"] = device, baseline
         clashing = [option for option, value in given.items() if value is not None]
         if clashing:
-            raise ValueError(f"--results evaluates result files: drop {', '.join(clashing)}")
+            raise InputValueError(f"--results evaluates result files: drop {', '.join(clashing)}")
         rows = {gt.name: load_results(result_file(results, gt), gt.frames) for gt in truth}
         sets = (ParameterSet(RESULTS_SET, {}, {}),)
         jobs = [Job(gt, RESULTS_SET, None, {}, rows[gt.name], None, rule, overlays) for gt in truth]
@@ -77,7 +78,7 @@ def evaluate(
         chosen = plan(detector, params_file, sweep_file, baseline)
         for gt in truth:
             if gt.images is None:
-                raise ValueError(
+                raise InputValueError(
                     f"{gt.source}: flight {gt.name} has no images to detect on (looked for "
                     f"Images/{gt.name}/ and {gt.name}/ beside the ground truth)"
                 )

@@ -36,9 +36,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-
-from host.evaluation.motfile import read_mot_rows
-from host.frames import IMAGE_SUFFIXES, image_files
+from foveacl.errors import InputValueError
+from foveacl.evaluation.motfile import read_mot_rows
+from foveacl.io.frames import IMAGE_SUFFIXES, image_files
 
 AOT_FILE = "groundtruth.json"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -109,7 +109,7 @@ def discover(path: str | Path) -> list[GroundTruth]:
     """
     root = Path(path)
     if not root.is_dir():
-        raise ValueError(f"{root}: not a folder of sequences")
+        raise InputValueError(f"{root}: not a folder of sequences")
     for candidate in (root / AOT_FILE, root / "ImageSets" / AOT_FILE):
         if candidate.is_file():
             return load_aot(candidate)
@@ -117,7 +117,7 @@ def discover(path: str | Path) -> list[GroundTruth]:
         return [load_sequence(root)]
     folders = sorted(child for child in root.iterdir() if child.is_dir() and _is_sequence(child))
     if not folders:
-        raise ValueError(
+        raise InputValueError(
             f"{root}: no sequences: expected a folder with gt/gt.txt, meta.json and img/, "
             f"sub-folders of such folders, or an AOT {AOT_FILE}"
         )
@@ -142,7 +142,7 @@ def load_sequence(folder: str | Path) -> GroundTruth:
     meta_path, gt_path = folder / "meta.json", folder / "gt" / "gt.txt"
     for needed in (meta_path, gt_path):
         if not needed.is_file():
-            raise ValueError(f"{folder}: no ground truth file {needed}")
+            raise InputValueError(f"{folder}: no ground truth file {needed}")
     meta = _read_json(meta_path)
     try:
         fps = float(meta["fps"])
@@ -151,16 +151,16 @@ def load_sequence(folder: str | Path) -> GroundTruth:
         ranges = np.array([float(entry["range"]) for entry in entries])
         ttcs = np.array([float(entry["time_to_collision"]) for entry in entries])
     except (KeyError, TypeError, ValueError) as error:
-        raise ValueError(
+        raise InputValueError(
             f"{meta_path}: expected fps, camera {{width, height}} and frames with range and "
             f"time_to_collision ({type(error).__name__}: {error})"
         ) from None
     if not entries or fps <= 0 or width < 1 or height < 1:
-        raise ValueError(f"{meta_path}: expected frames, a positive fps and a camera size")
+        raise InputValueError(f"{meta_path}: expected frames, a positive fps and a camera size")
     boxes = _read_gt_txt(gt_path, len(entries))
     files = _image_files(folder / "img")
     if len(files) != len(entries):
-        raise ValueError(
+        raise InputValueError(
             f"{folder / 'img'}: holds {len(files)} images, {meta_path} describes "
             f"{len(entries)} frames"
         )
@@ -179,9 +179,9 @@ def _read_json(path: Path) -> dict:
     try:
         document = json.loads(path.read_text())
     except json.JSONDecodeError as error:
-        raise ValueError(f"{path}:{error.lineno}: not valid JSON: {error.msg}") from None
+        raise InputValueError(f"{path}:{error.lineno}: not valid JSON: {error.msg}") from None
     if not isinstance(document, dict):
-        raise ValueError(f"{path}:1: expected a JSON object")
+        raise InputValueError(f"{path}:1: expected a JSON object")
     return document
 
 
@@ -193,10 +193,10 @@ def _read_gt_txt(path: Path, frames: int) -> np.ndarray:
 
 def _image_files(folder: Path) -> list[Path]:
     if not folder.is_dir():
-        raise ValueError(f"{folder}: no image folder")
+        raise InputValueError(f"{folder}: no image folder")
     files = image_files(folder)
     if not files:
-        raise ValueError(f"{folder}: no images ({', '.join(IMAGE_SUFFIXES)})")
+        raise InputValueError(f"{folder}: no images ({', '.join(IMAGE_SUFFIXES)})")
     return files
 
 
@@ -208,7 +208,7 @@ def _image_size(path: Path) -> tuple[int, int]:
         return struct.unpack(">II", head[16:24])
     image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if image is None:
-        raise ValueError(f"{path}: not a readable image")
+        raise InputValueError(f"{path}: not a readable image")
     return image.shape[1], image.shape[0]
 
 
@@ -216,7 +216,7 @@ def _check_sizes(files: list[Path], width: int, height: int) -> None:
     for path in files:
         size = _image_size(path)
         if size != (width, height):
-            raise ValueError(
+            raise InputValueError(
                 f"{path}: a {size[0]}x{size[1]} frame; the sequence's frames are "
                 f"{width}x{height} (frames of mixed sizes)"
             )
@@ -236,7 +236,7 @@ def load_aot(path: str | Path) -> list[GroundTruth]:
     document = _read_json(path)
     samples = document.get("samples")
     if not isinstance(samples, dict) or not samples:
-        raise ValueError(f"{path}: expected 'samples': {{FLIGHT_ID: {{metadata, entities}}}}")
+        raise InputValueError(f"{path}: expected 'samples': {{FLIGHT_ID: {{metadata, entities}}}}")
     root = path.parent.parent if path.parent.name == "ImageSets" else path.parent
     return [_aot_flight(path, root, str(flight), samples[flight]) for flight in sorted(samples)]
 
@@ -250,19 +250,19 @@ def _aot_flight(path: Path, root: Path, flight: str, sample: object) -> GroundTr
         height = int(metadata["resolution"]["height"])
         entities = list(sample["entities"])
     except (KeyError, TypeError, ValueError) as error:
-        raise ValueError(
+        raise InputValueError(
             f"{where}: expected metadata with fps and resolution {{width, height}}, and "
             f"entities ({type(error).__name__}: {error})"
         ) from None
     if fps <= 0 or not entities:
-        raise ValueError(f"{where}: expected a positive fps and at least one entity")
+        raise InputValueError(f"{where}: expected a positive fps and at least one entity")
     names, labels, seen = set(), [], set()
     for i, entity in enumerate(entities):
         label = _aot_entity(f"{where}.entities[{i}]", entity)
         names.add(label[0])
         if label[1] is not None:
             if label[:2] in seen:
-                raise ValueError(f"{where}.entities[{i}]: {label[1]!r} twice in {label[0]}")
+                raise InputValueError(f"{where}.entities[{i}]: {label[1]!r} twice in {label[0]}")
             seen.add(label[:2])
             labels.append(label)
     order = {name: k + 1 for k, name in enumerate(sorted(names))}
@@ -277,7 +277,7 @@ def _aot_flight(path: Path, root: Path, flight: str, sample: object) -> GroundTr
     if images is not None:
         files = image_files(images)
         if [p.name for p in files] != sorted(names):
-            raise ValueError(
+            raise InputValueError(
                 f"{images}: holds {len(files)} images, not the {len(names)} that {path} "
                 f"lists for flight {flight}"
             )
@@ -291,7 +291,7 @@ def _aot_flight(path: Path, root: Path, flight: str, sample: object) -> GroundTr
 def _aot_entity(where: str, entity: object) -> tuple[str, str | None, list[float], float]:
     """(image name, object id or None, bb, range or NaN) of one AOT entity."""
     if not isinstance(entity, dict) or not isinstance(entity.get("img_name"), str):
-        raise ValueError(f"{where}: expected an object with an img_name")
+        raise InputValueError(f"{where}: expected an object with an img_name")
     if "id" not in entity:
         return entity["img_name"], None, [], math.nan
     blob = entity.get("blob") if isinstance(entity.get("blob"), dict) else {}
@@ -302,7 +302,7 @@ def _aot_entity(where: str, entity: object) -> tuple[str, str | None, list[float
     except (TypeError, ValueError):
         bb = []
     if len(bb) != 4 or not all(math.isfinite(v) for v in bb) or bb[2] <= 0 or bb[3] <= 0:
-        raise ValueError(
+        raise InputValueError(
             f"{where}: object {entity['id']!r}: expected bb [left, top, w, h] with w, h > 0 and "
             f"a numeric blob.range_distance_m"
         )

@@ -27,10 +27,10 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
+from foveacl.errors import InputValueError, error_kind
+from foveacl.evaluation.groundtruth import GroundTruth
+from foveacl.evaluation.metrics import Rule, SequenceEvaluation, evaluate_sequence
 from tqdm import tqdm
-
-from host.evaluation.groundtruth import GroundTruth
-from host.evaluation.metrics import Rule, SequenceEvaluation, evaluate_sequence
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ def run_job(job: Job) -> Outcome:
     try:
         rows, skipped, detector_seconds = job.rows, 0, 0.0
         if job.detector is not None:
-            from host.pipeline import detect_sequence
+            from foveacl.pipeline import detect_sequence
 
             result = detect_sequence(
                 job.sequence.images, detector=job.detector, params=job.params,
@@ -84,13 +84,13 @@ def run_job(job: Job) -> Outcome:
         evaluation = evaluate_sequence(job.sequence, rows, job.rule)
         overlay = None
         if job.overlay and job.sequence.image_files:
-            from host.evaluation.plots import overlay_sheet
+            from foveacl.evaluation.plots import overlay_sheet
 
             overlay = overlay_sheet(job.sequence, rows, evaluation)
         error = None
     except Exception as failure:
         evaluation, overlay, skipped, detector_seconds = None, None, 0, 0.0
-        error = f"{type(failure).__name__}: {failure}"
+        error = f"{error_kind(failure)}: {failure}"
     seconds = time.perf_counter() - started
     return Outcome(
         job.set_name, job.sequence.name, evaluation, error, seconds, detector_seconds, skipped,
@@ -100,7 +100,7 @@ def run_job(job: Job) -> Outcome:
 
 def _failed(job: Job, error: BaseException) -> Outcome:
     """The outcome of a job whose worker failed (it died, or the result did not come back)."""
-    message = f"worker failed: {type(error).__name__}: {error}"
+    message = f"worker failed: {error_kind(error)}: {error}"
     return Outcome(job.set_name, job.sequence.name, None, message, 0.0, 0.0, 0, None)
 
 
@@ -116,7 +116,7 @@ def run_jobs(
     """
     workers = (os.cpu_count() or 1) if workers is None else workers
     if workers < 1:
-        raise ValueError(f"workers: expected at least 1, got {workers}")
+        raise InputValueError(f"workers: expected at least 1, got {workers}")
     if scheduler is not None:
         finished = _on_cluster(jobs, scheduler)
     elif workers == 1 or len(jobs) == 1:
@@ -146,7 +146,9 @@ def _on_cluster(jobs: Sequence[Job], scheduler: str) -> Iterator[tuple[int, Outc
     try:
         client = Client(scheduler, timeout="10s")
     except (OSError, TimeoutError, ValueError) as error:  # ValueError: a malformed address
-        raise ValueError(f"--scheduler {scheduler}: cannot reach the cluster: {error}") from None
+        raise InputValueError(
+            f"--scheduler {scheduler}: cannot reach the cluster: {error}"
+        ) from None
     with client:
         futures = client.map(run_job, list(jobs), pure=False)
         yield from _collect(

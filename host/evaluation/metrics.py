@@ -1,7 +1,7 @@
 """One sequence's evaluation: MOT metrics through motmetrics, encounters, range bins, false alarms.
 
 Every frame's annotations and reports go into a ``motmetrics.MOTAccumulator`` with the distance
-``1 - IoU`` of our grown boxes, pairs below :data:`~host.evaluation.matching.MATCH_IOU` not
+``1 - IoU`` of our grown boxes, pairs below :data:`~foveacl.evaluation.matching.MATCH_IOU` not
 allowed (motmetrics' own ``iou_matrix`` is not used: it calls ``np.asfarray``, gone in NumPy 2).
 motmetrics computes MOTA, MOTP, IDF1 and the rest from the accumulator's events, and those events'
 pairs (``MATCH`` and ``SWITCH``) and unpaired reports (``FP``) are what everything else counts:
@@ -22,11 +22,10 @@ from dataclasses import dataclass, field
 
 import motmetrics as mm
 import numpy as np
-
-from host.evaluation.aot import AotCounts, AotRule, aot_counts
-from host.evaluation.groundtruth import GroundTruth
-from host.evaluation.matching import MATCH_IOU, grown_iou
-from host.evaluation.results import COLUMNS
+from foveacl.evaluation.aot import AotCounts, AotRule, aot_counts
+from foveacl.evaluation.groundtruth import GroundTruth
+from foveacl.evaluation.matching import MATCH_IOU, grown_iou
+from foveacl.evaluation.results import COLUMNS
 
 
 @dataclass(frozen=True)

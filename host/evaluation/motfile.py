@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from foveacl.errors import InputValueError
+
 
 def read_mot_rows(path: Path, frames: int, columns: int, what: str) -> list[list[float]]:
     """The rows of a MOTChallenge file: ``frame, id, x, y, w, h`` and up to ``columns`` numbers.
@@ -36,19 +38,21 @@ def read_mot_rows(path: Path, frames: int, columns: int, what: str) -> list[list
             values = []
         if len(values) < 6 or not all(math.isfinite(v) for v in values):
             expected = "frame,id,x,y,w,h" + ("[,conf]" if columns > 6 else "")
-            raise ValueError(f"{path}:{number}: expected {expected} numbers, got {line!r}")
+            raise InputValueError(f"{path}:{number}: expected {expected} numbers, got {line!r}")
         frame, identity = values[0], values[1]
         if frame != int(frame) or identity != int(identity):
-            raise ValueError(f"{path}:{number}: frame and id must be integers, got {line!r}")
+            raise InputValueError(f"{path}:{number}: frame and id must be integers, got {line!r}")
         if not 1 <= frame <= frames:
-            raise ValueError(
+            raise InputValueError(
                 f"{path}:{number}: frame {int(frame)} is outside the sequence's frames "
                 f"1 to {frames}"
             )
         if values[4] <= 0 or values[5] <= 0:
-            raise ValueError(f"{path}:{number}: the box's w and h must be positive")
+            raise InputValueError(f"{path}:{number}: the box's w and h must be positive")
         if (frame, identity) in seen:
-            raise ValueError(f"{path}:{number}: {what} {int(identity)} twice in frame {int(frame)}")
+            raise InputValueError(
+                f"{path}:{number}: {what} {int(identity)} twice in frame {int(frame)}"
+            )
         seen.add((frame, identity))
         rows.append(values)
     return rows

@@ -15,12 +15,11 @@ import math
 
 import cv2
 import numpy as np
+from foveacl.evaluation.groundtruth import GroundTruth
+from foveacl.evaluation.metrics import SequenceEvaluation
+from foveacl.evaluation.tables import Report
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
-
-from host.evaluation.groundtruth import GroundTruth
-from host.evaluation.metrics import SequenceEvaluation
-from host.evaluation.tables import Report
 
 CROP = 96
 """Side in pixels of the crops around the intruder."""

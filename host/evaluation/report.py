@@ -23,9 +23,9 @@ from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 
-from host.evaluation.plots import detection_rate_plot, first_detection_plot, tradeoff_plot
-from host.evaluation.tables import Report, SetReport
-from host.files import write_atomically
+from foveacl.evaluation.plots import detection_rate_plot, first_detection_plot, tradeoff_plot
+from foveacl.evaluation.tables import Report, SetReport
+from foveacl.io.files import write_atomically
 
 
 def _text(value: object) -> str:

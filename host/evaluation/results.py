@@ -11,9 +11,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-from host.evaluation.groundtruth import GroundTruth
-from host.evaluation.motfile import read_mot_rows
+from foveacl.errors import InputValueError
+from foveacl.evaluation.groundtruth import GroundTruth
+from foveacl.evaluation.motfile import read_mot_rows
 
 COLUMNS = 10
 """Rows are returned as ``frame, id, x, y, w, h, conf, -1, -1, -1``."""
@@ -23,7 +23,7 @@ def result_file(folder: str | Path, sequence: GroundTruth) -> Path:
     """The result file of ``sequence`` in ``folder``; ValueError when it is missing."""
     path = Path(folder) / f"{sequence.name}.txt"
     if not path.is_file():
-        raise ValueError(f"{folder}: no result file {path.name} for sequence {sequence.name}")
+        raise InputValueError(f"{folder}: no result file {path.name} for sequence {sequence.name}")
     return path
 
 

@@ -21,7 +21,7 @@ Every combination of the grid's values, in the file's order (the last key varyin
 one parameter set, named ``set1``, ``set2``, ... (zero-padded to a common width); without a grid
 there is one set, ``default``.  A set's parameters are the parameter file's, overridden by the
 sweep's ``[params]``, overridden by its grid values; the detector's defaults
-(``host.pipeline.detector_defaults``) fill in the rest.  A ``[baseline]`` table (or
+(``foveacl.pipeline.detector_defaults``) fill in the rest.  A ``[baseline]`` table (or
 ``--baseline NAME``) adds the set ``baseline-NAME``: that detector with its defaults and the
 table's parameters, nothing else, so that every table and plot shows the sweep beside it.  Every
 sequence x parameter set is one job.
@@ -41,7 +41,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from host.tomlfile import read_toml
+from foveacl.errors import InputValueError
+from foveacl.io.tomlfile import read_toml
 
 SWEEP_KEYS = ("detector", "params", "grid", "baseline")
 
@@ -95,24 +96,26 @@ def _check(
 ) -> None:
     """Every name a parameter of ``detector`` and every value of its type (the pipeline's own
     check, one key at a time so that the error can name the key's line)."""
-    from host.pipeline import detector_defaults, split_params
+    from foveacl.pipeline import detector_defaults, split_params
 
     path, lines, table = where
     known = detector_defaults(detector)
     for name, value in values.items():
         line = f"{path}:{_line(lines, table, name)}"
         if name not in known:
-            raise ValueError(
+            raise InputValueError(
                 f"{line}: detector {detector!r} has no parameter {name!r}; its parameters: "
                 f"{', '.join(sorted(known))}"
             )
         if grid and (not isinstance(value, list) or not value):
-            raise ValueError(f"{line}: {name}: expected a non-empty list of values, got {value!r}")
+            raise InputValueError(
+                f"{line}: {name}: expected a non-empty list of values, got {value!r}"
+            )
         for one in value if grid else [value]:
             try:
                 split_params(detector, {name: one})
             except ValueError as error:
-                raise ValueError(f"{line}: {error}") from None
+                raise InputValueError(f"{line}: {error}") from None
 
 
 def plan(
@@ -138,14 +141,14 @@ def plan(
         Bad files, unknown names, values of the wrong type or a detector named twice
         differently; the message names the file and the line.
     """
-    from host.pipeline import DETECTORS, detector_defaults, load_params
+    from foveacl.pipeline import DETECTORS, detector_defaults, load_params
 
     sweep, lines, path = {}, [], Path(sweep_file or "")
     if sweep_file is not None:
         sweep, lines = read_toml(path)
         for key in sweep:
             if key not in SWEEP_KEYS:
-                raise ValueError(
+                raise InputValueError(
                     f"{path}:{_line(lines, None, key)}: unknown key {key!r}; a sweep has "
                     f"detector = NAME, [params] and [grid]"
                 )
@@ -153,11 +156,11 @@ def plan(
     if named is not None:
         line = f"{path}:{_line(lines, None, 'detector')}"
         if detector is not None and named != detector:
-            raise ValueError(f"{line}: detector {named!r} here, but --detector {detector!r}")
+            raise InputValueError(f"{line}: detector {named!r} here, but --detector {detector!r}")
         try:
             detector_defaults(str(named))
         except ValueError as error:
-            raise ValueError(f"{line}: {error}") from None
+            raise InputValueError(f"{line}: {error}") from None
     detector = detector or named or DETECTORS[0]
     detector_defaults(detector)
     params: dict[str, object] = {}
@@ -167,7 +170,7 @@ def plan(
                params)  # fmt: skip
     for table in ("params", "grid"):
         if not isinstance(sweep.get(table, {}), dict):
-            raise ValueError(f"{path}:{_line(lines, None, table)}: expected a table [{table}]")
+            raise InputValueError(f"{path}:{_line(lines, None, table)}: expected a table [{table}]")
         _check((path, lines, table), detector, sweep.get(table, {}), grid=table == "grid")
     params.update(sweep.get("params", {}))
     grid = sweep.get("grid", {})
@@ -191,7 +194,7 @@ def _baseline(
     path: Path, lines: list[str], table: object, option: str | None
 ) -> tuple[str, dict[str, object]] | None:
     """The baseline's detector and parameters, from ``[baseline]`` or ``--baseline``."""
-    from host.pipeline import detector_defaults
+    from foveacl.pipeline import detector_defaults
 
     if table is None:
         if option is not None:
@@ -199,14 +202,14 @@ def _baseline(
         return None if option is None else (option, {})
     where = f"{path}:{_line(lines, 'baseline', None)}"
     if not isinstance(table, dict) or "detector" not in table:
-        raise ValueError(f'{where}: expected a table [baseline] with detector = "NAME"')
+        raise InputValueError(f'{where}: expected a table [baseline] with detector = "NAME"')
     values = dict(table)
     name = str(values.pop("detector"))
     if option is not None and option != name:
-        raise ValueError(f"{where}: baseline {name!r} here, but --baseline {option!r}")
+        raise InputValueError(f"{where}: baseline {name!r} here, but --baseline {option!r}")
     try:
         detector_defaults(name)
     except ValueError as error:
-        raise ValueError(f"{where}: {error}") from None
+        raise InputValueError(f"{where}: {error}") from None
     _check((path, lines, "baseline"), name, values)
     return name, values

@@ -14,11 +14,10 @@ from dataclasses import dataclass
 
 import motmetrics as mm
 import numpy as np
-
-from host.evaluation.aot import aot_metrics
-from host.evaluation.jobs import Outcome
-from host.evaluation.metrics import Encounter, SequenceEvaluation
-from host.evaluation.sweep import ParameterSet
+from foveacl.evaluation.aot import aot_metrics
+from foveacl.evaluation.jobs import Outcome
+from foveacl.evaluation.metrics import Encounter, SequenceEvaluation
+from foveacl.evaluation.sweep import ParameterSet
 
 MOT_COLUMNS = {
     "mota": "MOTA",
@@ -132,15 +131,15 @@ def _mot_metrics(parts: Sequence[SequenceEvaluation]) -> dict[str, dict[str, flo
     without a pair has MOTP NaN, which would make the overall NaN: the overall MOTP is taken over
     the sequences with pairs.
     """
-    host = mm.metrics.create()
+    calculator = mm.metrics.create()
     metrics = [*MOT_COLUMNS, "num_detections"]
-    mot = host.compute_many(
+    mot = calculator.compute_many(
         [p.events for p in parts], metrics=metrics, names=[p.name for p in parts],
         generate_overall=True,
     ).to_dict(orient="index")  # fmt: skip
     paired = [p for p in parts if mot[p.name]["num_detections"] > 0]
     if paired and len(paired) < len(parts):
-        mot["OVERALL"]["motp"] = host.compute_many(
+        mot["OVERALL"]["motp"] = calculator.compute_many(
             [p.events for p in paired], metrics=["motp"], names=[p.name for p in paired],
             generate_overall=True,
         ).loc["OVERALL", "motp"]  # fmt: skip

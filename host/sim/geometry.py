@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from foveacl.errors import InputValueError
 
 GEOMETRIES = {
     "headon": (0.0, 0.0),
@@ -58,11 +59,11 @@ class Encounter:
 
     def __post_init__(self) -> None:
         if self.geometry not in GEOMETRIES:
-            raise ValueError(
+            raise InputValueError(
                 f"geometry: expected one of {', '.join(GEOMETRIES)}, got {self.geometry!r}"
             )
         if self.start_range <= 0 or self.closing_speed <= 0 or self.own_speed < 0:
-            raise ValueError("encounter: ranges and speeds must be positive")
+            raise InputValueError("encounter: ranges and speeds must be positive")
 
     @property
     def bearing(self) -> np.ndarray:

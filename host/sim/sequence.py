@@ -28,10 +28,10 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-
-from host.sim.aircraft import SPAN, coverage
-from host.sim.geometry import Encounter
-from host.sim.sky import SUN, Sky
+from foveacl.errors import InputValueError
+from foveacl.sim.aircraft import SPAN, coverage
+from foveacl.sim.geometry import Encounter
+from foveacl.sim.sky import SUN, Sky
 
 COVERED = 0.05
 """Coverage from which a pixel counts in the ground-truth box: the airframe's visible extent, so
@@ -129,7 +129,7 @@ def render(scenario: Scenario, out: str | Path) -> dict:
         positive.
     """
     if scenario.fps <= 0 or scenario.frame_count < 1:
-        raise ValueError("scenario: the frame rate and the frame count must be positive")
+        raise InputValueError("scenario: the frame rate and the frame count must be positive")
     out = Path(out)
     (out / "img").mkdir(parents=True, exist_ok=True)
     (out / "gt").mkdir(parents=True, exist_ok=True)

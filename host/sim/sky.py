@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from foveacl.errors import InputValueError
 
 SKIES = ("clear", "cumulus", "overcast", "broken", "glare")
 TEXTURE_DEG = 0.05  # texture resolution
@@ -49,7 +50,7 @@ class Sky:
 
     def __post_init__(self) -> None:
         if self.kind not in SKIES:
-            raise ValueError(f"sky: expected one of {', '.join(SKIES)}, got {self.kind!r}")
+            raise InputValueError(f"sky: expected one of {', '.join(SKIES)}, got {self.kind!r}")
         rng = np.random.default_rng(self.seed)
         margin = 40.0  # degrees of drift and shake
         self.az0 = self.azimuth_range[0] - margin

@@ -18,8 +18,9 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from host.sim.geometry import Encounter
-from host.sim.sequence import Scenario, render
+from foveacl.errors import InputValueError
+from foveacl.sim.geometry import Encounter
+from foveacl.sim.sequence import Scenario, render
 
 SUITES = {
     "standard": [
@@ -57,7 +58,7 @@ def render_suite(name: str, out: str | Path, **overrides: object) -> list[Path]:
     ``overrides`` replace scenario fields (``fps``, ``camera``, ``frames``...) for all of them.
     """
     if name not in SUITES:
-        raise ValueError(f"suite: expected one of {', '.join(SUITES)}, got {name!r}")
+        raise InputValueError(f"suite: expected one of {', '.join(SUITES)}, got {name!r}")
     folders = []
     for scenario in SUITES[name]:
         scenario = replace(scenario, **overrides)

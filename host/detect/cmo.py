@@ -1,0 +1,108 @@
+"""The baseline: the close-minus-open (CMO) morphological filter of Lai, Mejias and Ford.
+
+J. Lai, L. Mejias, J. J. Ford, "Airborne vision-based collision-detection system", Journal of
+Field Robotics 28(2), 2011: the frame is filtered by CMO(I) = close(I) - open(I) with 1-D line
+structuring elements of ``length`` pixels, once horizontal and once vertical; the pixel-wise
+minimum of the two responses keeps small objects (which respond in both directions) and drops
+straight edges such as the horizon and cloud boundaries (which respond in one).  Pixels above
+``threshold`` form objects (8-connected); each object of at most ``max_area`` pixels is a
+detection, the ``max_detections`` strongest per frame.  The published system follows the filter
+with hidden-Markov-model temporal filtering; here the baseline shares foveacl's tracker, so the
+comparison isolates the detectors.  The whole filter runs in OpenCV on the host CPU.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from foveacl.detect.detection import Detection
+from foveacl.errors import InputValueError
+from foveacl.frontend.preprocess import check_frame
+
+STAGES = ("cmo",)
+
+
+@dataclass(frozen=True)
+class CmoParams:
+    """The baseline's parameters.
+
+    Attributes
+    ----------
+    length : int
+        Length of the line structuring elements, pixels (odd, at least 3).
+    threshold : float
+        CMO response that makes a pixel part of an object, gray levels.
+    max_area : int
+        Largest object, pixels.
+    max_detections : int
+        Detections per frame, strongest first.
+    """
+
+    length: int = 5
+    threshold: float = 20.0
+    max_area: int = 400
+    max_detections: int = 20
+
+
+class CmoDetector:
+    """CMO detections in frames of one size.
+
+    Parameters
+    ----------
+    width, height : int
+    params : CmoParams, optional
+    """
+
+    def __init__(self, width: int, height: int, params: CmoParams | None = None) -> None:
+        self.params = params or CmoParams()
+        if self.params.length < 3 or self.params.length % 2 == 0:
+            raise InputValueError(
+                f"length: expected an odd length of 3 or more, got {self.params.length}"
+            )
+        self.shape = (height, width)
+        self.lines = (
+            cv2.getStructuringElement(cv2.MORPH_RECT, (self.params.length, 1)),
+            cv2.getStructuringElement(cv2.MORPH_RECT, (1, self.params.length)),
+        )
+        self.stage_seconds = dict.fromkeys(STAGES, 0.0)
+
+    def response(self, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The CMO response (uint8) and, per pixel, whether the object is dark."""
+        frame = check_frame(frame)
+        if frame.shape != self.shape:
+            raise InputValueError(
+                f"frame: expected {self.shape[1]}x{self.shape[0]}, got "
+                f"{frame.shape[1]}x{frame.shape[0]}"
+            )
+        darks, brights = [], []
+        for line in self.lines:
+            darks.append(cv2.morphologyEx(frame, cv2.MORPH_CLOSE, line) - frame)  # close >= I
+            brights.append(frame - cv2.morphologyEx(frame, cv2.MORPH_OPEN, line))  # I >= open
+        dark = np.minimum(*darks)
+        bright = np.minimum(*brights)
+        return np.maximum(dark, bright), dark >= bright
+
+    def detect(self, frame: np.ndarray) -> list[Detection]:
+        """The detections of one frame."""
+        start = time.perf_counter()
+        response, dark = self.response(frame)
+        mask = (response > self.params.threshold).view(np.uint8)
+        count, labels, stats, _centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        found = []
+        for label in range(1, count):
+            x, y, w, h, area = stats[label]
+            if area > self.params.max_area:
+                continue
+            region = response[y : y + h, x : x + w] * (labels[y : y + h, x : x + w] == label)
+            peak = np.unravel_index(np.argmax(region), region.shape)
+            strength = float(region[peak])
+            sign = -1.0 if dark[y + peak[0], x + peak[1]] else 1.0
+            found.append(
+                Detection(x + w / 2, y + h / 2, float(w), float(h), sign * strength, strength)
+            )
+        found.sort(key=lambda d: -d.score)
+        self.stage_seconds["cmo"] += time.perf_counter() - start
+        return found[: self.params.max_detections]

@@ -1,0 +1,245 @@
+"""foveacl's detector: the paper's chain on the kernel suite, one frame at a time.
+
+Per frame (paper sections 4.3 and 5; the unit that does each step in brackets):
+
+1. preprocessing [preprocessor]: 7 x 7 contrast, edge-density and global adaptive threshold,
+   candidate tiles, fovea placement, the K best foveas cut out [dma];
+2. the fovea program ``host/programs/detect.fovea`` [gray, binary], fused by default: local
+   background, residues of either polarity, thresholds at ``contrast``, then binary morphology that
+   keeps the small singular objects and drops large ones and the fragments beside them;
+3. the objects of the program's result, labelled per fovea (8-connected) on the host [soft core];
+4. the cloud-edge test [dma]: :func:`foveacl.detect.cloud_edge.ring_probe` on a circle around each
+object,
+   read from the frame memory (radius
+   ``ring_radius``, or half the object's length plus ``ring_margin`` when that is larger); an
+   object whose ring deviates by more than ``max_ring_std`` gray levels sits on a cloud edge and
+   is dropped.  Its contrast is the 3 x 3 core's extreme minus the ring's mean;
+5. detections in frame pixels; objects closer than ``merge_gap`` (one object in two overlapping
+   foveas, the fragments of one aircraft) merged.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import cv2
+import numpy as np
+from foveacl.detect.cloud_edge import ring_probe
+from foveacl.detect.detection import Detection
+from foveacl.errors import InputValueError
+from foveacl.frontend.preprocess import Preprocessor
+from foveacl.isa import Instruction, load_program
+from foveacl.runtime.device import DeviceContext
+from foveacl.scheduler import MODES, SoftCore
+
+STAGES = ("preprocess", "fovea_program", "labelling", "cloud_edge")
+"""Stages whose seconds :class:`FoveaDetector` accumulates, in the order they run."""
+
+
+@dataclass(frozen=True)
+class FoveaParams:
+    """The detector's parameters (all tunable by name in parameter files and sweeps).
+
+    Attributes
+    ----------
+    a, g : float
+        Preprocessor: edge-density weight and initial global constant.
+    band_low, band_high : int
+        Target band of candidate locations for the global adaptation.
+    max_foveas : int
+        Foveas per frame.
+    program : str
+        Fovea program: a file or a built-in name.
+    mode : str
+        Soft-core mode: ``fused``, ``batched`` or ``step``.
+    contrast : float
+        Level of the program's residue thresholds, gray levels.
+    min_contrast : float
+        Smallest |contrast| of a detection, gray levels.
+    max_area : int
+        Largest object, pixels.
+    max_length : int
+        Longest side of an object's box, pixels.
+    ring_radius, ring_margin : float
+        The cloud-edge circle: at least ``ring_radius`` pixels, else half the object's longer
+        side plus ``ring_margin``.
+    max_ring_std : float
+        Ring standard deviation above which an object is a cloud edge, gray levels.
+    merge_gap : float
+        Objects closer than this, pixels, are one detection (see :func:`_merge`).
+    min_snr : float
+        Smallest ratio of |contrast| to the ring's standard deviation: a faint object on a
+        textured background is texture.
+    """
+
+    a: float = 2.0
+    g: float = 150.0
+    band_low: int = 8
+    band_high: int = 44
+    max_foveas: int = 45
+    program: str = "detect"
+    mode: str = "fused"
+    contrast: float = 10.0
+    min_contrast: float = 8.0
+    max_area: int = 400
+    max_length: int = 48
+    ring_radius: float = 6.0
+    ring_margin: float = 3.0
+    max_ring_std: float = 8.0
+    min_snr: float = 6.0
+    merge_gap: float = 4.0
+
+
+class FoveaDetector:
+    """Detections in frames of one size, by the fovea processors.
+
+    Parameters
+    ----------
+    width, height : int
+        Frame size.
+    params : FoveaParams, optional
+    device : DeviceContext, optional
+        Where every unit runs (default: PoCL's CPU).
+
+    Attributes
+    ----------
+    stage_seconds : dict of str to float
+        Wall seconds spent in each of :data:`STAGES` so far.
+    """
+
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        params: FoveaParams | None = None,
+        device: DeviceContext | None = None,
+    ) -> None:
+        self.params = params or FoveaParams()
+        p = self.params
+        if not p.band_low <= p.band_high:
+            raise InputValueError(f"band_low: {p.band_low} exceeds band_high {p.band_high}")
+        if p.mode not in MODES:
+            raise InputValueError(f"mode: expected one of {', '.join(MODES)}, got {p.mode!r}")
+        self.program = _with_threshold(load_program(p.program), p.contrast)
+        self.preprocessor = Preprocessor(
+            width, height, a=p.a, g=p.g, max_foveas=p.max_foveas,
+            band=(p.band_low, p.band_high), device=device,
+        )  # fmt: skip
+        self.result_slot = self.program[-1].target_slot()
+        if not self.result_slot.startswith("b"):
+            raise InputValueError(
+                f"program {p.program!r}: its last instruction must write a binary slot, the "
+                f"detector's objects; it writes {self.result_slot!r}"
+            )
+        self.stage_seconds = dict.fromkeys(STAGES, 0.0)
+
+    def detect(self, frame: np.ndarray) -> list[Detection]:
+        """The detections of one gray frame.
+
+        Raises
+        ------
+        ValueError
+            A frame of the wrong size or type (see :func:`foveacl.frontend.preprocess.check_frame`).
+        """
+        clock = time.perf_counter()
+        candidates = self.preprocessor.run(frame)
+        clock = self._lap("preprocess", clock)
+        if candidates.batch is None:
+            return []
+        core = SoftCore(candidates.batch)
+        core.run(self.program, self.params.mode)
+        objects = core.slot(self.result_slot).to_numpy()
+        clock = self._lap("fovea_program", clock)
+        probes, boxes = self._label(objects, candidates.foveas)
+        clock = self._lap("labelling", clock)
+        if not len(probes):
+            return []
+        stats = ring_probe(self.preprocessor.frame, probes)
+        detections = self._accept(boxes, stats)
+        self._lap("cloud_edge", clock)
+        return detections
+
+    def _lap(self, stage: str, start: float) -> float:
+        now = time.perf_counter()
+        self.stage_seconds[stage] += now - start
+        return now
+
+    def _label(self, objects: np.ndarray, foveas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Probes (x, y, radius) and boxes (x, y, w, h) of every fovea's objects, frame pixels."""
+        p = self.params
+        probes, boxes = [], []
+        for index in np.flatnonzero(objects.any(axis=(1, 2))):
+            _count, _labels, stats, centroids = cv2.connectedComponentsWithStats(
+                objects[index].view(np.uint8), connectivity=8
+            )
+            stats, centroids = stats[1:], centroids[1:]  # label 0 is the background
+            longest = stats[:, 2:4].max(axis=1)
+            fits = (stats[:, 4] <= p.max_area) & (longest <= p.max_length)
+            radius = np.maximum(p.ring_radius, longest[fits] / 2 + p.ring_margin)
+            origin = foveas[index, :2]
+            probes.append(np.column_stack([centroids[fits] + origin, radius]))
+            boxes.append(stats[fits, :4] + np.array([*origin, 0, 0]))
+        if not probes:
+            return np.zeros((0, 3), np.float32), np.zeros((0, 4), int)
+        return np.concatenate(probes).astype(np.float32), np.concatenate(boxes)
+
+    def _accept(self, boxes: np.ndarray, stats: np.ndarray) -> list[Detection]:
+        """Objects that pass the cloud-edge and contrast tests, in frame pixels, merged."""
+        p = self.params
+        mean, deviation, low, high = stats.T
+        dark, bright = low - mean, high - mean
+        contrast = np.where(-dark >= bright, dark, bright)
+        keep = (
+            (deviation <= p.max_ring_std)
+            & (np.abs(contrast) >= p.min_contrast)
+            & (np.abs(contrast) >= p.min_snr * deviation)
+        )
+        merged: list[list[float]] = []  # x0, y0, x1, y1, contrast, score
+        for index in np.flatnonzero(keep):
+            x0, y0, w, h = boxes[index]
+            score = abs(contrast[index]) / (1.0 + deviation[index])
+            box = [x0, y0, x0 + w, y0 + h, contrast[index], score]
+            merged = _merge(merged, box, p.merge_gap)
+        return [
+            Detection(
+                float(x0 + x1) / 2,
+                float(y0 + y1) / 2,
+                float(x1 - x0),
+                float(y1 - y0),
+                float(c),
+                float(s),
+            )
+            for x0, y0, x1, y1, c, s in merged
+        ]
+
+
+def _merge(boxes: list[list[float]], box: list[float], gap: float) -> list[list[float]]:
+    """Add ``box`` to ``boxes``, uniting it with every box less than ``gap`` pixels away.
+
+    The same object seen by two overlapping foveas, and the fragments of one aircraft (fuselage
+    and wing tips far away), become one detection; it keeps the stronger contrast and score.
+    """
+    kept = []
+    for other in boxes:
+        apart = max(other[0] - box[2], box[0] - other[2], other[1] - box[3], box[1] - other[3])
+        if apart < gap:
+            strongest = box if abs(box[4]) >= abs(other[4]) else other
+            box = [
+                min(box[0], other[0]), min(box[1], other[1]),
+                max(box[2], other[2]), max(box[3], other[3]),
+                strongest[4], max(box[5], other[5]),
+            ]  # fmt: skip
+        else:
+            kept.append(other)
+    return [*kept, box]
+
+
+def _with_threshold(program: list[Instruction], level: float) -> list[Instruction]:
+    """The program with every ``gray.threshold`` level set to ``level``."""
+    return [
+        replace(instruction, immediate=float(level))
+        if instruction.opcode == "gray.threshold"
+        else instruction
+        for instruction in program
+    ]

@@ -1,0 +1,5 @@
+"""The OpenCL runtime: devices, kernel builds, launches, fovea batches, operands, active fovea
+lists, status lines and input checks.
+
+The lowest layer that touches OpenCL; it knows no processing element.
+"""

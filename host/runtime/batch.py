@@ -1,0 +1,156 @@
+"""Device-resident fovea batches: the fovea memories of the two processors.
+
+A :class:`GrayBatch` is N gray foveas (float32, 64 KiB each); a :class:`BinaryBatch` is N binary
+foveas packed 128 bits a row (2 KiB each: row = 4 little-endian uint32 words, word k bit b is
+column 32k + b).  Ops accept and return batches, so chains of ops never leave the device;
+``to_numpy()`` waits for the device and copies back.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+from foveacl.errors import InputValueError
+from foveacl.runtime.checks import FOVEA, binary_array, gray_array
+from foveacl.runtime.device import DeviceContext, default_device
+from foveacl.runtime.launch import launch
+
+GRAY_FOVEA_BYTES = FOVEA * FOVEA * 4
+BINARY_WORDS_PER_ROW = FOVEA // 32
+BINARY_FOVEA_BYTES = FOVEA * FOVEA // 8
+
+
+class _Batch:
+    """What both batch kinds share: a device, a buffer and a fovea count."""
+
+    fovea_bytes: int
+
+    def __init__(self, device: DeviceContext, buffer: cl.Buffer, count: int) -> None:
+        if count < 1:
+            raise InputValueError(f"count: a batch holds at least one fovea, got {count}")
+        if buffer.size < count * self.fovea_bytes:
+            raise InputValueError(
+                f"buffer: {buffer.size} bytes cannot hold {count} foveas of "
+                f"{self.fovea_bytes} bytes"
+            )
+        self.device = device
+        self.buffer = buffer
+        self.count = count
+
+    def __len__(self) -> int:
+        return self.count
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(count={self.count}, device={self.device.name!r})"
+
+    @classmethod
+    def zeros(cls, count: int, device: DeviceContext | None = None) -> _Batch:
+        """A cleared batch (all zero: black binary foveas, zero gray pixels), as a fresh slot."""
+        batch = cls._allocate(count, device)
+        # a copy rather than clEnqueueFillBuffer: Oclgrind 21.10's uninitialised-value checker does
+        # not see fills, and would report every later read of the slot
+        zeros = np.zeros(count * cls.fovea_bytes, np.uint8)
+        cl.enqueue_copy(batch.device.queue, batch.buffer, zeros, is_blocking=False)
+        batch.device.hold(zeros)
+        return batch
+
+    @classmethod
+    def _allocate(cls, count: int, device: DeviceContext | None):
+        device = device or default_device()
+        if count < 1:
+            raise InputValueError(f"count: a batch holds at least one fovea, got {count}")
+        buffer = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, count * cls.fovea_bytes)
+        return cls(device, buffer, count)
+
+
+class GrayBatch(_Batch):
+    """N gray foveas of 128x128 float32 pixels on one device."""
+
+    fovea_bytes = GRAY_FOVEA_BYTES
+
+    @classmethod
+    def empty(cls, count: int, device: DeviceContext | None = None) -> GrayBatch:
+        """An uninitialised batch of ``count`` foveas, to be written by an op."""
+        return cls._allocate(count, device)
+
+    @classmethod
+    def from_numpy(cls, x: np.ndarray, device: DeviceContext | None = None) -> GrayBatch:
+        """Upload a (N, 128, 128) or (128, 128) uint8 / float32 array.
+
+        Raises
+        ------
+        ValueError
+            Wrong shape or dtype, an empty batch, or a non-finite pixel.
+        """
+        return cls.upload_checked(gray_array("x", x), device)
+
+    @classmethod
+    def upload_checked(cls, pixels: np.ndarray, device: DeviceContext | None) -> GrayBatch:
+        """Upload pixels that :func:`foveacl.runtime.checks.gray_array` has already checked."""
+        batch = cls.empty(len(pixels), device)
+        cl.enqueue_copy(batch.device.queue, batch.buffer, pixels)
+        return batch
+
+    def to_numpy(self) -> np.ndarray:
+        """Wait for the device and return the pixels, float32 (N, 128, 128)."""
+        out = np.empty((self.count, FOVEA, FOVEA), np.float32)
+        cl.enqueue_copy(self.device.queue, out, self.buffer)
+        self.device.commands_completed()
+        return out
+
+
+class BinaryBatch(_Batch):
+    """N packed binary foveas of 128x128 bits on one device."""
+
+    fovea_bytes = BINARY_FOVEA_BYTES
+
+    @classmethod
+    def from_numpy(cls, x: np.ndarray, device: DeviceContext | None = None) -> BinaryBatch:
+        """Pack a bool (or 0/1 integer) array of shape (N, 128, 128) or (128, 128) on the device.
+
+        Raises
+        ------
+        ValueError
+            Wrong shape or dtype, values other than 0 and 1, or an empty batch.
+        """
+        return cls.upload_checked(binary_array("x", x), device)
+
+    @classmethod
+    def upload_checked(cls, pixels: np.ndarray, device: DeviceContext | None) -> BinaryBatch:
+        """Pack pixels that :func:`foveacl.runtime.checks.binary_array` has already checked."""
+        device = device or default_device()
+        staging = cl.Buffer(
+            device.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pixels
+        )
+        batch = cls._allocate(len(pixels), device)
+        launch(device, ("binary/pack.cl", "binary_pack"), batch.count, staging, batch.buffer)
+        return batch
+
+    @classmethod
+    def from_words(cls, words: np.ndarray, device: DeviceContext | None = None) -> BinaryBatch:
+        """Upload already packed rows, uint32 of shape (N, 128, 4)."""
+        if words.dtype != np.uint32 or words.ndim != 3 or words.shape[1:] != (FOVEA, 4):
+            raise InputValueError(
+                f"words: expected uint32 of shape (N, {FOVEA}, {BINARY_WORDS_PER_ROW}), got "
+                f"{words.dtype} {words.shape}"
+            )
+        batch = cls._allocate(len(words), device)
+        cl.enqueue_copy(batch.device.queue, batch.buffer, np.ascontiguousarray(words))
+        return batch
+
+    def to_words(self) -> np.ndarray:
+        """Wait for the device and return the packed rows, uint32 (N, 128, 4)."""
+        out = np.empty((self.count, FOVEA, BINARY_WORDS_PER_ROW), np.uint32)
+        cl.enqueue_copy(self.device.queue, out, self.buffer)
+        self.device.commands_completed()
+        return out
+
+    def to_numpy(self) -> np.ndarray:
+        """Unpack on the device, wait, and return bool (N, 128, 128)."""
+        device = self.device
+        staging = cl.Buffer(device.context, cl.mem_flags.WRITE_ONLY, self.count * FOVEA * FOVEA)
+        launch(device, ("binary/unpack.cl", "binary_unpack"), self.count, self.buffer, staging)
+        out = np.empty((self.count, FOVEA, FOVEA), np.uint8)
+        cl.enqueue_copy(device.queue, out, staging)
+        device.commands_completed()
+        return out.view(np.bool_)

@@ -1,0 +1,104 @@
+"""Finding, building and caching the OpenCL kernel sources.
+
+The sources live in ``kernels/`` of a checkout and are installed as the package ``foveacl.kernels``
+(``setup.cfg`` maps the folder), so a normal ``pip install`` ships them inside ``foveacl``.  Each
+(file, options) pair is built once per context; pyopencl's on-disk binary cache keeps builds across
+processes.  Kernels are handed out as reusable ``cl.Kernel`` objects.
+"""
+
+from __future__ import annotations
+
+import warnings
+from importlib import resources
+from pathlib import Path
+
+import pyopencl as cl
+from foveacl.errors import KernelBuildError
+
+BASE_OPTIONS = ("-cl-std=CL1.2", "-cl-fp32-correctly-rounded-divide-sqrt")
+"""OpenCL 1.2 and IEEE division on every device, so results do not depend on the vendor."""
+
+
+def kernel_root() -> Path:
+    """The folder holding ``common/``, ``gray/``, ``binary/`` and the other units' sources.
+
+    Returns
+    -------
+    pathlib.Path
+        The package ``foveacl.kernels``: ``kernels/`` of a checkout (an editable install maps it
+        there) or the copy inside an installed wheel; one lookup either way.
+    """
+    root = Path(str(resources.files("foveacl.kernels")))
+    if not (root / "common" / "foveacl.h").is_file():
+        raise FileNotFoundError(
+            f"foveacl's kernel sources are missing: {root} holds no common/foveacl.h; "
+            "reinstall foveacl"
+        )
+    return root
+
+
+def device_defines(device: cl.Device) -> tuple[str, ...]:
+    """Build options a particular OpenCL implementation needs.
+
+    Oclgrind (the validation simulator) gets ``-DFOVEACL_LIBRARY_SHUFFLE`` (lane moves through the
+    shuffle2() builtin, which its uninitialised-value checker handles) and ``-cl-opt-disable``
+    (its interpreter lacks LLVM intrinsics such as llvm.abs and llvm.fshl that optimisation
+    creates).
+    """
+    if "oclgrind" in device.platform.name.lower():
+        return ("-DFOVEACL_LIBRARY_SHUFFLE=1", "-cl-opt-disable")
+    return ()
+
+
+class KernelCache:
+    """Programs and kernels of one context, built on first use.
+
+    Parameters
+    ----------
+    context : pyopencl.Context
+    device_defines : tuple of str
+        Build options every program of this device gets (see :func:`device_defines`).
+    """
+
+    def __init__(self, context: cl.Context, device_defines: tuple[str, ...] = ()) -> None:
+        self._context = context
+        self._device_defines = device_defines
+        self._programs: dict[tuple[str, tuple[str, ...]], cl.Program] = {}
+        self._kernels: dict[tuple[str, tuple[str, ...], str], cl.Kernel] = {}
+
+    def program(self, kernel_file: str, defines: tuple[str, ...] = ()) -> cl.Program:
+        """Build (once) the program of ``kernel_file``, e.g. ``"gray/edge.cl"``.
+
+        Parameters
+        ----------
+        kernel_file : str
+            Path relative to :func:`kernel_root`.
+        defines : tuple of str
+            Extra build options such as ``("-DFOVEACL_FLAGS=1",)``.
+
+        Raises
+        ------
+        KernelBuildError
+            The device compiler rejected the source; the error carries its log.
+        """
+        key = (kernel_file, defines)
+        if key not in self._programs:
+            root = kernel_root()
+            source = (root / kernel_file).read_text()
+            options = [*BASE_OPTIONS, *self._device_defines, *defines, f"-I{root}"]
+            program = cl.Program(self._context, source)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", cl.CompilerWarning)
+                    program.build(options=options)
+            except cl.RuntimeError as error:
+                raise KernelBuildError(kernel_file, options, str(error)) from None
+            self._programs[key] = program
+        return self._programs[key]
+
+    def kernel(self, kernel_file: str, name: str, defines: tuple[str, ...] = ()) -> cl.Kernel:
+        """The reusable ``cl.Kernel`` ``name`` of ``kernel_file`` built with ``defines``."""
+        key = (kernel_file, defines, name)
+        if key not in self._kernels:
+            self._kernels[key] = cl.Kernel(self.program(kernel_file, defines), name)
+        return self._kernels[key]

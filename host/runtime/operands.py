@@ -1,0 +1,165 @@
+"""Resolving an op's operands: checked, on one device, equal in fovea count.
+
+Numpy operands are checked and uploaded; batch operands are used where they are.  The result comes
+back as numpy when every operand was numpy (with the leading shape of the first operand), and as a
+device-resident batch otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from foveacl.errors import InputTypeError, InputValueError
+from foveacl.runtime.batch import BinaryBatch, GrayBatch
+from foveacl.runtime.checks import binary_array, gray_array
+from foveacl.runtime.device import DeviceContext, default_device
+
+
+@dataclass
+class Operands:
+    """The resolved operands of one op call.
+
+    Attributes
+    ----------
+    device : DeviceContext
+        Where the op runs (its queue): ``device=``, else the batches' device, else the default
+        device.  A ``device=`` that is another queue of the batches' context is allowed.
+    count : int
+        Foveas per operand.
+    batches : dict of str to GrayBatch or BinaryBatch
+        Each operand, on the device.
+    as_numpy : bool
+        Every operand was a numpy array: results go back to numpy.
+    squeeze : bool
+        The first operand was a single (128, 128) fovea: numpy results drop the batch axis.
+    """
+
+    device: DeviceContext
+    count: int
+    batches: dict[str, GrayBatch | BinaryBatch]
+    as_numpy: bool
+    squeeze: bool
+
+    def __getitem__(self, name: str) -> GrayBatch | BinaryBatch:
+        return self.batches[name]
+
+    def result(self, batch: GrayBatch | BinaryBatch) -> GrayBatch | BinaryBatch | np.ndarray:
+        """``batch`` itself, or its numpy copy when the call was made with numpy operands."""
+        if not self.as_numpy:
+            return batch
+        array = batch.to_numpy()
+        return array[0] if self.squeeze else array
+
+    def per_fovea(self, values: np.ndarray) -> np.ndarray:
+        """Shape a per-fovea array like the result's leading shape."""
+        return values[0] if self.as_numpy and self.squeeze else values
+
+
+def resolve(
+    device: DeviceContext | None,
+    gray: dict[str, object] | None = None,
+    binary: dict[str, object] | None = None,
+) -> Operands:
+    """Check, place and count the operands of one op.
+
+    Parameters
+    ----------
+    device : DeviceContext, optional
+        The caller's ``device=``; must agree with the device of any batch operand.
+    gray, binary : dict of str to array or batch
+        The gray and the binary operands by argument name, in argument order.
+
+    Raises
+    ------
+    ValueError
+        An operand of the wrong kind, shape, dtype or value; batches on different devices; fovea
+        counts that differ.
+    """
+    batches: dict[str, GrayBatch | BinaryBatch] = {}
+    arrays: dict[str, np.ndarray] = {}
+    counts: list[tuple[str, int]] = []
+    squeeze = None
+    for batch_type, check, operands in (
+        (GrayBatch, gray_array, gray),
+        (BinaryBatch, binary_array, binary),
+    ):
+        for name, value in (operands or {}).items():
+            if isinstance(value, batch_type):
+                batches[name] = value
+                counts.append((name, value.count))
+            elif isinstance(value, (GrayBatch, BinaryBatch)):
+                kind = "gray" if batch_type is GrayBatch else "binary"
+                raise InputTypeError(
+                    f"{name}: expected a {kind} operand, got a {type(value).__name__}"
+                )
+            else:
+                arrays[name] = check(name, value)
+                counts.append((name, len(arrays[name])))
+            if squeeze is None:
+                squeeze = isinstance(value, np.ndarray) and value.ndim == 2
+
+    if batches:
+        batch_device = next(iter(batches.values())).device
+        if any(b.device.context != batch_device.context for b in batches.values()):
+            raise InputValueError("operands: the batches live on different devices")
+        if device is not None and device.context != batch_device.context:
+            raise InputValueError(
+                f"device: the batches live on {batch_device.name!r}, not on {device.name!r}"
+            )
+        device = device or batch_device
+    elif device is None:
+        device = default_device()
+
+    first_name, count = counts[0]
+    for name, other in counts[1:]:
+        if other != count:
+            raise InputValueError(
+                f"{name}: a batch of {other} foveas, expected {count} to match {first_name}"
+            )
+
+    for name, array in arrays.items():
+        batches[name] = _on_device(array, device)
+    in_argument_order = {name: batches[name] for name, _ in counts}
+    as_numpy = len(arrays) == len(counts)
+    return Operands(device, count, in_argument_order, as_numpy, bool(squeeze))
+
+
+def _on_device(value: object, device: DeviceContext) -> GrayBatch | BinaryBatch:
+    if isinstance(value, (GrayBatch, BinaryBatch)):
+        return value
+    if value.dtype == np.float32:
+        return GrayBatch.upload_checked(value, device)
+    return BinaryBatch.upload_checked(value, device)
+
+
+def target(
+    out: GrayBatch | BinaryBatch | None,
+    operands: Operands,
+    kind: type[GrayBatch] | type[BinaryBatch],
+) -> GrayBatch | BinaryBatch:
+    """The batch an op writes: ``out`` (checked), or a fresh one.
+
+    A fresh binary target is cleared (all black), as a BRAM slot before its first write, so the
+    change flag of an op into a fresh target says whether the result has any white pixel.  Passing
+    ``out`` makes the op return ``out`` itself rather than a numpy copy.
+    """
+    if out is None:
+        if kind is BinaryBatch:
+            return BinaryBatch.zeros(operands.count, operands.device)
+        return GrayBatch.empty(operands.count, operands.device)
+    if not isinstance(out, kind):
+        raise InputTypeError(f"out: expected a {kind.__name__}, got {type(out).__name__}")
+    if out.device.context != operands.device.context:
+        raise InputValueError(
+            f"out: lives on {out.device.name!r}, the operands on {operands.device.name!r}"
+        )
+    if out.count != operands.count:
+        raise InputValueError(f"out: holds {out.count} foveas, the operands {operands.count}")
+    if any(out is batch for batch in operands.batches.values()):
+        raise InputValueError(
+            "out: must not be one of the operands; the target memory is distinct from the sources, "
+            "as on the FPGA"
+        )
+    operands.as_numpy = False
+    return out
