@@ -44,6 +44,7 @@ import pyopencl as cl
 from foveacl.errors import InputValueError
 from foveacl.isa import MAX_LOOP_ITERATIONS, OPCODES, Instruction, encode, loops
 from foveacl.machine.cycle_model import FpgaModel
+from foveacl.machine.dimensions import BINARY_SLOTS, GRAY_SLOTS
 from foveacl.ops import binary, gray
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext, default_device, device_seconds
@@ -54,7 +55,7 @@ MODES = ("step", "batched", "fused")
 """Execution modes, all bit-identical in every slot and flag."""
 
 FUSED_KERNEL = ("softcore/fused.cl", "softcore_fused")
-FUSED_GRAY_SLOTS, FUSED_BINARY_SLOTS, FUSED_MAX_LOOP_DEPTH = 4, 16, 8
+FUSED_GRAY_SLOTS, FUSED_BINARY_SLOTS, FUSED_MAX_LOOP_DEPTH = GRAY_SLOTS, BINARY_SLOTS, 8
 FUSED_LOCAL_BYTES = (
     FUSED_GRAY_SLOTS * GrayBatch.fovea_bytes + FUSED_BINARY_SLOTS * BinaryBatch.fovea_bytes + 4096
 )

@@ -7,11 +7,14 @@ import subprocess
 
 import pyopencl as cl
 import pytest
+from foveacl.machine.dimensions import CENTRE_SURROUND, contrast_define, kernel_defines
 from foveacl.runtime.kernel_cache import kernel_root
 
 from validation.conftest import require_tool
 
 ROOT = kernel_root()
+HOST_DEFINES = (*kernel_defines(), contrast_define(CENTRE_SURROUND))
+"""What the host passes every build (the contrast mask only to contrast.cl, harmless elsewhere)."""
 KERNELS = sorted(p.relative_to(ROOT).as_posix() for p in ROOT.glob("*/*.cl"))
 PROFILES = {
     "default": [],
@@ -33,7 +36,7 @@ FORBIDDEN = {
 def clang(*args: str) -> subprocess.CompletedProcess:
     """Run Debian's clang as an OpenCL C 1.2 front end on the kernel sources."""
     return subprocess.run(
-        [require_tool("clang"), "-x", "cl", "-cl-std=CL1.2", f"-I{ROOT}", *args],
+        [require_tool("clang"), "-x", "cl", "-cl-std=CL1.2", f"-I{ROOT}", *HOST_DEFINES, *args],
         capture_output=True,
         text=True,
     )
@@ -78,7 +81,9 @@ def test_kernel_file_states_work_group_size_and_border(kernel):
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_every_kernel_requires_one_work_item_per_work_group(kernel, device):
     """Asked of the built program: each kernel's compile-time work-group size is (1, 1, 1)."""
-    program = device.kernels.program(kernel)
+    program = device.kernels.program(
+        kernel, HOST_DEFINES[-1:] if kernel.endswith("contrast.cl") else ()
+    )
     names = program.get_info(cl.program_info.KERNEL_NAMES).split(";")
     assert names and all(names)
     for name in names:

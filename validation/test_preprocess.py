@@ -150,13 +150,16 @@ def test_bad_adaptive_parameters():
         preprocess.adaptive_threshold(np.zeros((8, 8), np.uint8), 3, float("nan"))
 
 
-def test_the_kernel_files_default_contrast_mask_is_the_hosts():
-    """contrast.cl builds alone (an HLS port) with the same default mask the host passes."""
-    import re
-
+def test_the_contrast_mask_comes_only_from_the_host(device):
+    """contrast.cl has no mask of its own (one source: foveacl.machine.dimensions): built without
+    the host's FCL_CONTRAST_K it stops at an #error that names it; with it, it builds."""
+    import pyopencl as cl
+    from foveacl.machine.dimensions import contrast_define, kernel_defines
     from foveacl.runtime.kernel_cache import kernel_root
 
-    text = (kernel_root() / "preproc" / "contrast.cl").read_text()
-    body = re.search(r"#define CONTRAST_K\s*\\\n(.*?)\n#endif", text, re.S).group(1)
-    values = [int(v) for v in re.sub(r"\\\n", " ", body).replace(" ", "").split(",")]
-    np.testing.assert_array_equal(np.array(values).reshape(7, 7), CENTRE_SURROUND)
+    root = kernel_root()
+    source = (root / "preproc" / "contrast.cl").read_text()
+    options = ["-cl-std=CL1.2", *kernel_defines(), f"-I{root}"]
+    with pytest.raises(cl.RuntimeError, match="FCL_CONTRAST_K is not defined"):
+        cl.Program(device.context, source).build(options=options)
+    cl.Program(device.context, source).build(options=[*options, contrast_define(CENTRE_SURROUND)])

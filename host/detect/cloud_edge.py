@@ -15,9 +15,6 @@ from foveacl.errors import InputValueError
 from foveacl.frontend.preprocess import DeviceFrame
 from foveacl.runtime.launch import launch
 
-RING_POINTS = 32
-"""Pixels on the circle."""
-
 
 def ring_probe(frame: DeviceFrame, probes: np.ndarray) -> np.ndarray:
     """Statistics of the circle of pixels around each probe.
@@ -32,8 +29,8 @@ def ring_probe(frame: DeviceFrame, probes: np.ndarray) -> np.ndarray:
     Returns
     -------
     numpy.ndarray of float32, (P, 4)
-        Per probe: mean and standard deviation of the 32 pixels on the circle, minimum and
-        maximum of the 3 x 3 pixels around the centre.
+        Per probe: mean and standard deviation of the RING_POINTS (32) pixels on the circle,
+        minimum and maximum of the 3 x 3 pixels around the centre.
 
     Raises
     ------

@@ -23,10 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from foveacl.errors import InputValueError
-
-TILE = 32
-FOVEA_TILES = 4
-"""A 128-pixel fovea spans 4 tiles."""
+from foveacl.machine.dimensions import FOVEA_TILES, TILE
 
 
 @dataclass(frozen=True)

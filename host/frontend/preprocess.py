@@ -25,29 +25,13 @@ import pyopencl as cl
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.placement import Placement, place_foveas
+from foveacl.machine.dimensions import CENTRE_SURROUND, TILE, contrast_define
 from foveacl.runtime.batch import GrayBatch
 from foveacl.runtime.device import DeviceContext, default_device
 from foveacl.runtime.launch import launch
 
-TILE = 32
-"""Side of the tiles whose candidates are counted, in pixels."""
-
 ADAPTIVE_BLOCKS = (3, 5, 7)
 """Neighbourhoods the FPGA preprocessor's adaptive threshold offers."""
-
-
-def _centre_surround() -> np.ndarray:
-    kernel = np.zeros((7, 7), np.int16)
-    kernel[[0, -1], :] = 3
-    kernel[:, [0, -1]] = 3
-    kernel[2:5, 2:5] = -8
-    return kernel
-
-
-CENTRE_SURROUND = _centre_surround()
-"""The default contrast kernel: +3 on the 24 pixels of the outer ring, -8 on the central 3 x 3,
-0 between.  Zero-sum, so flat sky or cloud gives 0; a small dark object on a brighter surround gives
-a positive response (at most 72 x 255)."""
 
 
 def check_frame(frame: object) -> np.ndarray:
@@ -206,11 +190,6 @@ def _contrast_plane(frame: DeviceFrame, kernel: np.ndarray) -> cl.Buffer:
         defines=(contrast_define(kernel),),
     )
     return plane
-
-
-def contrast_define(kernel: np.ndarray) -> str:
-    """The build option that compiles a contrast kernel's coefficients into the program."""
-    return "-DCONTRAST_K=" + ",".join(str(int(k)) for k in np.asarray(kernel).ravel())
 
 
 def candidates(

@@ -20,6 +20,7 @@ import re
 from dataclasses import dataclass
 
 from foveacl.errors import InputValueError
+from foveacl.machine.dimensions import BINARY_SLOTS, FOVEA, GRAY_SLOTS
 
 
 @dataclass(frozen=True)
@@ -55,12 +56,12 @@ class FpgaModel:
     gray_unit_hz: float = 150e6
     binary_unit_hz: float = 150e6
     ddr_bytes_per_s: float = 1.6e9
-    fovea_size: int = 128
+    fovea_size: int = FOVEA
     gray_arithmetic_units: int = 1
     binary_fill_cycles: int = 1
     issue_cycles: int = 32
-    gray_slots: int = 4
-    binary_slots: int = 16
+    gray_slots: int = GRAY_SLOTS
+    binary_slots: int = BINARY_SLOTS
 
     @property
     def gray_op_cycles(self) -> int:

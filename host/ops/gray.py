@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 from foveacl.errors import InputValueError
+from foveacl.machine.dimensions import EDGE_ORIENTATIONS
 from foveacl.runtime.active import ActiveFoveas, fovea_list
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.checks import finite_scalar
@@ -22,23 +23,6 @@ from foveacl.runtime.status import Flags, StatusLines
 
 GrayOperand = np.ndarray | GrayBatch
 GrayResult = np.ndarray | GrayBatch
-
-EDGE_ORIENTATIONS = (0, 45, 90, 135)
-"""Orientations accepted by :func:`edge`, in degrees."""
-
-EDGE_KERNELS = {
-    0: np.array([[-1, 0, 1], [-2, 0, 2], [-1, 0, 1]], np.float32),
-    45: np.array([[0, 1, 2], [-1, 0, 1], [-2, -1, 0]], np.float32),
-    90: np.array([[1, 2, 1], [0, 0, 0], [-1, -2, -1]], np.float32),
-    135: np.array([[2, 1, 0], [1, 0, -1], [0, -1, -2]], np.float32),
-}
-"""The Sobel compass masks of :func:`edge`, correlated with the image (as ``cv2.filter2D``).
-
-Orientation theta is the direction of the intensity gradient that gives a positive response,
-counter-clockwise from +x with y pointing up in the picture (row 0 is the top row)."""
-
-LAPLACIAN = np.array([[0, 1, 0], [1, -4, 1], [0, 1, 0]], np.float32)
-"""The 4-neighbour Laplacian of :func:`diffusion`."""
 
 
 def _window(
@@ -149,13 +133,13 @@ def edge(
     out: GrayBatch | None = None,
     active: ActiveFoveas | None = None,
 ) -> GrayResult:
-    """Orientation-selective edge response: ``cv2.filter2D(x, -1, EDGE_KERNELS[orientation])``.
+    """Orientation-selective edge response: ``cv2.filter2D(x, -1, EDGE_MASKS[orientation])``.
 
     Parameters
     ----------
     x : numpy.ndarray or GrayBatch
     orientation : {0, 45, 90, 135}
-        Gradient direction in degrees; see :data:`EDGE_KERNELS`.
+        Gradient direction in degrees; see :data:`foveacl.machine.dimensions.EDGE_MASKS`.
     device, out, active
         As for :func:`local_average`.
     """
@@ -163,8 +147,7 @@ def edge(
         raise InputValueError(
             f"orientation: expected one of {EDGE_ORIENTATIONS}, got {orientation!r}"
         )
-    index = float(EDGE_ORIENTATIONS.index(orientation))
-    return _window(("gray/edge.cl", "gray_edge"), x, index, device, out, active)
+    return _window(("gray/edge.cl", "gray_edge"), x, float(orientation), device, out, active)
 
 
 def threshold(

@@ -11,8 +11,7 @@ from collections.abc import Callable
 
 import cv2
 import numpy as np
-from foveacl.detect.cloud_edge import RING_POINTS
-from foveacl.ops.gray import EDGE_KERNELS, LAPLACIAN
+from foveacl.machine.dimensions import EDGE_MASKS, LAPLACIAN, RING_COS, RING_POINTS, RING_SIN
 from skimage.morphology import reconstruction
 
 SQUARE = np.ones((3, 3), np.uint8)
@@ -40,7 +39,7 @@ def diffusion(x: np.ndarray, steps: int = 1, rate: float = 0.25) -> np.ndarray:
 
 
 def edge(x: np.ndarray, orientation: int) -> np.ndarray:
-    mask = EDGE_KERNELS[orientation]
+    mask = EDGE_MASKS[orientation]
     return per_fovea(lambda f: cv2.filter2D(f, -1, mask, borderType=cv2.BORDER_REPLICATE), x)
 
 
@@ -93,9 +92,7 @@ def reconstruction_iterations(marker: np.ndarray, mask: np.ndarray) -> np.ndarra
 
 def ring_probe(frame: np.ndarray, probes: np.ndarray) -> np.ndarray:
     """The circle statistics of ``kernels/dma/ring_probe.cl``, in the kernel's float32 order."""
-    angles = 2 * np.pi * np.arange(RING_POINTS) / RING_POINTS
-    cos = np.cos(angles).astype(np.float32)
-    sin = np.sin(angles).astype(np.float32)
+    cos, sin = RING_COS, RING_SIN
     frame = np.asarray(frame).astype(np.float32)
 
     def pixel(u: np.ndarray, v: np.ndarray) -> np.ndarray:

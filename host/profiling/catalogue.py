@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 from foveacl.machine.cycle_model import FpgaModel
+from foveacl.machine.dimensions import EDGE_MASKS, EDGE_ORIENTATIONS, LAPLACIAN
 from foveacl.ops import binary, gray, reference
 from foveacl.profiling.samples import SampleFoveas
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
@@ -118,7 +119,7 @@ def _u8(x: np.ndarray) -> np.ndarray:
 
 
 def _edge_spec(orientation: int) -> OpSpec:
-    mask = gray.EDGE_KERNELS[orientation]
+    mask = EDGE_MASKS[orientation]
     return OpSpec(
         f"gray.edge({orientation})",
         "gray",
@@ -160,15 +161,14 @@ OPS: list[OpSpec] = [
         lambda s: _one(
             lambda f: (
                 f
-                + np.float32(0.25)
-                * cv2.filter2D(f, -1, gray.LAPLACIAN, borderType=cv2.BORDER_REPLICATE)
+                + np.float32(0.25) * cv2.filter2D(f, -1, LAPLACIAN, borderType=cv2.BORDER_REPLICATE)
             ),
             s.gray,
         ),
         False,
         _gray_op,
     ),
-    *[_edge_spec(o) for o in gray.EDGE_ORIENTATIONS],
+    *[_edge_spec(o) for o in EDGE_ORIENTATIONS],
     OpSpec(
         "gray.threshold",
         "gray",

@@ -7,9 +7,7 @@ from numbers import Real
 
 import numpy as np
 from foveacl.errors import InputTypeError, InputValueError
-
-FOVEA = 128
-"""Side of a fovea in pixels (the FPGA's 128x128 BRAM window)."""
+from foveacl.machine.dimensions import FOVEA
 
 
 def fovea_stack(name: str, x: np.ndarray) -> np.ndarray:

@@ -14,9 +14,15 @@ from pathlib import Path
 
 import pyopencl as cl
 from foveacl.errors import KernelBuildError
+from foveacl.machine.dimensions import kernel_defines
 
-BASE_OPTIONS = ("-cl-std=CL1.2", "-cl-fp32-correctly-rounded-divide-sqrt")
-"""OpenCL 1.2 and IEEE division on every device, so results do not depend on the vendor."""
+BASE_OPTIONS = (
+    "-cl-std=CL1.2",
+    "-cl-fp32-correctly-rounded-divide-sqrt",
+    *kernel_defines(),
+)
+"""OpenCL 1.2, IEEE division on every device (results do not depend on the vendor), and the
+dimensions the kernels share with the host (:func:`foveacl.machine.dimensions.kernel_defines`)."""
 
 
 def kernel_root() -> Path:

@@ -111,7 +111,14 @@
 #define FCL_CLAMP(x, lo, hi) ((x) < (lo) ? (lo) : (x) > (hi) ? (hi) : (x))
 
 /* ---- fovea geometry ------------------------------------------------------------------------- */
-#define FOVEA_SIZE 128
+/* FOVEA_SIZE and the other shared dimensions come from the host as build options (see
+ * foveacl/machine/dimensions.py, the one source of them); the row types below need 128. */
+#ifndef FOVEA_SIZE
+#error "FOVEA_SIZE is not defined: build foveacl kernels with foveacl.machine.dimensions.kernel_defines()"
+#endif
+#if FOVEA_SIZE != 128
+#error "binary rows are 128 bits (ulong2): FOVEA_SIZE must be 128"
+#endif
 #define FOVEA_PIXELS (FOVEA_SIZE * FOVEA_SIZE)
 
 typedef float16 gray_vec_t;              /* 16 gray pixels of one row */

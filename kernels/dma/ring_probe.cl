@@ -20,17 +20,14 @@
  */
 #include "preproc/frame.h"
 
-#define RING_POINTS 32
+#define RING_POINTS FCL_RING_POINTS
+#if RING_POINTS % 4
+#error "the ring's sines are its cosines a quarter turn on: FCL_RING_POINTS must be a multiple of 4"
+#endif
 
-/* cos(2 pi k / 32); sin(2 pi k / 32) = cos(2 pi (k + 24) / 32) = ring_cos[RING_SIN(k)] */
+/* cos(2 pi k / N) from the host; sin(2 pi k / N) = cos(2 pi (k + 3N/4) / N) = ring_cos[RING_SIN(k)] */
 #define RING_SIN(K) (((K) + RING_POINTS * 3 / 4) % RING_POINTS)
-__constant float ring_cos[RING_POINTS] = {
-    1.0f,          0.98078528f,  0.92387953f,  0.83146961f,  0.70710678f,  0.55557023f,
-    0.38268343f,   0.19509032f,  0.0f,         -0.19509032f, -0.38268343f, -0.55557023f,
-    -0.70710678f,  -0.83146961f, -0.92387953f, -0.98078528f, -1.0f,        -0.98078528f,
-    -0.92387953f,  -0.83146961f, -0.70710678f, -0.55557023f, -0.38268343f, -0.19509032f,
-    0.0f,          0.19509032f,  0.38268343f,  0.55557023f,  0.70710678f,  0.83146961f,
-    0.92387953f,   0.98078528f};
+__constant float ring_cos[RING_POINTS] = {FCL_RING_COS};
 
 inline float ring_pixel(__global const uchar *frame, const int width, const int height,
                         const int pitch, const float x, const float y) {

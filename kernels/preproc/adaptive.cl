@@ -24,7 +24,7 @@ FCL_FOVEA_KERNEL void preproc_adaptive(__global const uchar *restrict frame,
                                        const int pitch) {
     const int band = (int)get_group_id(0);
     const int y0 = band * BAND_ROWS;
-    const int strips = pitch / STRIP, tiles_x = pitch / TILE;
+    const int strips = pitch / STRIP, tiles_x = pitch / FCL_TILE;
     uint tile_count = 0;
     FCL_PIPELINE
     for (int x0 = 0; x0 < pitch; x0 += STRIP) {

@@ -6,18 +6,17 @@
  *
  * The coefficients K (row-major, 49 int16) come from the host, which checks that they sum to zero
  * and that the positive and the negative ones each sum to at most 128, so no partial sum leaves
- * the int16 range.  They are compiled in (-DCONTRAST_K=k0,k1,...,k48), as an FPGA bitstream has
- * its mask in the logic: zero taps cost nothing and the multiplications fold into shifts.  The default (host/preprocess.py) is a centre-surround mask that answers small
- * dark objects on a brighter surround with a positive response.
+ * the int16 range.  They are compiled in (-DFCL_CONTRAST_K=k0,k1,...,k48), as an FPGA bitstream has
+ * its mask in the logic: zero taps cost nothing and the multiplications fold into shifts.  The
+ * default (CENTRE_SURROUND of foveacl/machine/dimensions.py) is a centre-surround mask that answers
+ * small dark objects on a brighter surround with a positive response.
  */
 #include "preproc/frame.h"
 
-#ifndef CONTRAST_K /* the default: host/preprocess.py's CENTRE_SURROUND */
-#define CONTRAST_K                                                                                  \
-    3, 3, 3, 3, 3, 3, 3, 3, 0, 0, 0, 0, 0, 3, 3, 0, -8, -8, -8, 0, 3, 3, 0, -8, -8, -8, 0, 3, 3, 0, \
-        -8, -8, -8, 0, 3, 3, 0, 0, 0, 0, 0, 3, 3, 3, 3, 3, 3, 3, 3
+#ifndef FCL_CONTRAST_K
+#error "FCL_CONTRAST_K is not defined: the host compiles the mask in (foveacl.machine.dimensions.contrast_define)"
 #endif
-__constant short k[49] = {CONTRAST_K};
+__constant short k[49] = {FCL_CONTRAST_K};
 
 /* acc += row KROW of the kernel applied to the seven taps */
 #define CONTRAST_ACCUMULATE(ACC, KROW)                                                              \

@@ -19,7 +19,6 @@
 
 #define BAND_ROWS 32
 #define STRIP 16
-#define TILE 32
 #define RADIUS 3 /* 7 x 7 windows */
 
 /* lanes 0..15 as a vector, to compare column indices */
@@ -95,8 +94,8 @@ inline void store_candidates(__global ushort *mask, const int word, const int16 
 /* after the second strip of a tile, write its count: tiles are 2 strips wide */
 inline void flush_tile(__global uint *tile_counts, const int band, const int tiles_x, const int x0,
                        uint *tile_count) {
-    if (x0 % TILE == TILE - STRIP) {
-        tile_counts[band * tiles_x + x0 / TILE] = *tile_count;
+    if (x0 % FCL_TILE == FCL_TILE - STRIP) {
+        tile_counts[band * tiles_x + x0 / FCL_TILE] = *tile_count;
         *tile_count = 0;
     }
 }

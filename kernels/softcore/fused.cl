@@ -29,8 +29,8 @@
 #include "gray/local_average.cl"
 #include "gray/threshold.cl"
 
-#define FUSED_GRAY_SLOTS 4
-#define FUSED_BINARY_SLOTS 16
+#define FUSED_GRAY_SLOTS FCL_GRAY_SLOTS
+#define FUSED_BINARY_SLOTS FCL_BINARY_SLOTS
 #define FUSED_MAX_LOOP_DEPTH 8
 #define FUSED_MAX_ISSUES (1UL << 40)
 
@@ -174,8 +174,7 @@ FCL_FOVEA_KERNEL void softcore_fused(
                 GRAY_WINDOW_SWEEP(gray_taps_local, gray_slot[a], gray_slot[t], pe_diffusion, imm);
                 break;
             case OP(GRAY, 2):
-                GRAY_WINDOW_SWEEP(gray_taps_local, gray_slot[a], gray_slot[t], pe_edge,
-                                  imm / 45.0f);
+                GRAY_WINDOW_SWEEP(gray_taps_local, gray_slot[a], gray_slot[t], pe_edge, imm);
                 break;
             case OP(GRAY, 3):
                 GRAY_THRESHOLD_SWEEP(gray_slot[a], (gray_vec_t)(imm), binary_slot[t], 1, &status);
