@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 
 import pytest
+
 from foveacl import default_device
 from foveacl.profiling.catalogue import DeviceSamples
 from foveacl.profiling.samples import sample_foveas

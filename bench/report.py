@@ -20,6 +20,7 @@ from pathlib import Path
 
 import cv2
 import pyopencl as cl
+
 from foveacl import default_device
 from foveacl.isa import load_program
 from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget

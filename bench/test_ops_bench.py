@@ -14,11 +14,11 @@ import time
 
 import numpy as np
 import pytest
+
+from bench.conftest import BATCH_SIZES, device_samples, samples
 from foveacl import binary
 from foveacl.profiling.catalogue import OPS
 from foveacl.runtime.device import device_seconds
-
-from bench.conftest import BATCH_SIZES, device_samples, samples
 
 ROUNDS = 15
 

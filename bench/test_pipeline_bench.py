@@ -18,6 +18,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+
 from foveacl.frontend.rig import PAPER_RIG
 from foveacl.pipeline import Pipeline
 from foveacl.sim.geometry import Encounter

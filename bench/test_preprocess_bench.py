@@ -10,6 +10,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+
 from foveacl.frontend.placement import place_foveas
 from foveacl.frontend.preprocess import CENTRE_SURROUND, Preprocessor
 from foveacl.profiling.samples import cloudy_sequence

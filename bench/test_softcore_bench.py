@@ -7,11 +7,11 @@ model, the fused-over-step speed-up and the per-op cost inside a fused program.
 from __future__ import annotations
 
 import pytest
+
+from bench.conftest import samples
 from foveacl import GrayBatch
 from foveacl.isa import assemble, load_program
 from foveacl.scheduler import MODES, SoftCore
-
-from bench.conftest import samples
 
 ROUNDS = 5
 PROGRAM_BATCHES = (45, 512)

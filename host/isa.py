@@ -7,14 +7,15 @@ plus two control bits for loops.
 Word layout (bit 63 is the most significant)::
 
     63..60  unit       0 gray, 1 binary, 2 control
-    59..54  opcode     index into the unit's PE table (OPCODES)
+    59..54  opcode     the PE's opcode in its unit (the op registry, foveacl.ops.registry)
     53..49  source A   slot index (gray slots g0.., binary slots b.., by the PE's signature)
     48..44  source B   slot index, 0 when unused
     43..39  target     slot index
     38      repeat     this instruction opens a loop
     37      until      this instruction closes the loop: repeat while its change flag is set
     36..32  reserved   0
-    31..0   immediate  IEEE-754 single (threshold level, diffusion rate, edge orientation)
+    31..0   immediate  IEEE-754 single (threshold level, diffusion rate, edge orientation in
+                       degrees, arithmetic value)
 
 Text form, one instruction a line (``#`` starts a comment)::
 
@@ -29,16 +30,23 @@ Text form, one instruction a line (``#`` starts a comment)::
 instruction closes it: each fovea runs the block again while that instruction changed its target,
 at most :data:`MAX_LOOP_ITERATIONS` times.  ``control.skip_black bN`` drops, for the rest of the
 program, every fovea whose slot bN is all black.
+
+The opcodes are the rows of the op registry; assembling checks each immediate by its row (an
+edge orientation must be 0, 45, 90 or 135 degrees, a level a finite single), so every mode of the
+soft core runs exactly the programs that assemble.
 """
 
 from __future__ import annotations
 
 import re
 import struct
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
+
 from foveacl.errors import InputValueError
+from foveacl.ops.registry import REGISTRY, UNITS, ProcessingElement, Registry
 
 PROGRAMS = Path(__file__).with_name("programs")
 """Built-in programs: ``host/programs/NAME.fovea``."""
@@ -47,68 +55,8 @@ MAX_LOOP_ITERATIONS = 128 * 128
 """Loop bound per fovea: a geodesic loop adds a pixel per changing pass, so a fovea's 16,384 pixels
 bound every monotone loop; a program that reaches it is reported as not terminating."""
 
-UNITS = ("gray", "binary", "control")
-
-
-@dataclass(frozen=True)
-class Opcode:
-    """One processing element.
-
-    Attributes
-    ----------
-    unit : str
-        ``"gray"``, ``"binary"`` or ``"control"``.
-    name : str
-        The PE's name within its unit.
-    code : int
-        Its 6-bit opcode.
-    sources : str
-        Slot kind of each source, ``"g"`` or ``"b"`` (e.g. ``"gg"``).
-    target : str
-        Slot kind of the target, or ``""`` for control instructions.
-    immediate : str
-        What the immediate means, or ``""`` when unused.
-    """
-
-    unit: str
-    name: str
-    code: int
-    sources: str
-    target: str
-    immediate: str = ""
-
-    @property
-    def mnemonic(self) -> str:
-        return f"{self.unit}.{self.name}"
-
-
-_TABLE = [
-    Opcode("gray", "local_average", 0, "g", "g"),
-    Opcode("gray", "diffusion", 1, "g", "g", "rate"),
-    Opcode("gray", "edge", 2, "g", "g", "orientation"),
-    Opcode("gray", "threshold", 3, "g", "b", "level"),
-    Opcode("gray", "threshold_map", 4, "gg", "b"),
-    Opcode("gray", "add", 5, "gg", "g"),
-    Opcode("gray", "sub", 6, "gg", "g"),
-    Opcode("gray", "mul", 7, "gg", "g"),
-    Opcode("gray", "abs", 8, "g", "g"),
-    Opcode("gray", "add_imm", 9, "g", "g", "value"),
-    Opcode("gray", "mul_imm", 10, "g", "g", "value"),
-    Opcode("binary", "erode", 0, "b", "b"),
-    Opcode("binary", "erode_cross", 1, "b", "b"),
-    Opcode("binary", "dilate", 2, "b", "b"),
-    Opcode("binary", "dilate_cross", 3, "b", "b"),
-    Opcode("binary", "remove_single_pixels", 4, "b", "b"),
-    Opcode("binary", "reconstruct", 5, "bb", "b"),
-    Opcode("binary", "and", 6, "bb", "b"),
-    Opcode("binary", "or", 7, "bb", "b"),
-    Opcode("binary", "xor", 8, "bb", "b"),
-    Opcode("binary", "not", 9, "b", "b"),
-    Opcode("control", "skip_black", 0, "b", ""),
-]
-OPCODES: dict[str, Opcode] = {op.mnemonic: op for op in _TABLE}
-"""Every opcode by mnemonic, e.g. ``OPCODES["binary.erode"]``."""
-_BY_CODE = {(UNITS.index(op.unit), op.code): op for op in _TABLE}
+OPCODES: Registry = REGISTRY
+"""Every opcode by mnemonic, e.g. ``OPCODES["binary.erode"]``: the default op registry."""
 
 
 @dataclass(frozen=True)
@@ -131,6 +79,8 @@ class Instruction:
         Closes the innermost open loop.
     line : int
         Source line in the program text, 0 when built in code; used in error messages.
+    registry : Registry
+        The op registry the mnemonic belongs to (not compared: the same instruction).
     """
 
     opcode: str
@@ -140,21 +90,23 @@ class Instruction:
     repeat: bool = False
     until_no_change: bool = False
     line: int = 0
+    registry: Registry = field(default=REGISTRY, compare=False, repr=False)
 
     @property
-    def op(self) -> Opcode:
-        return OPCODES[self.opcode]
+    def op(self) -> ProcessingElement:
+        """The registry row of the opcode."""
+        return self.registry[self.opcode]
 
     def source_slots(self) -> list[str]:
         """Source slot names, e.g. ``["b2", "b3"]`` (``?`` for a source the opcode lacks)."""
-        kinds = self.op.sources if self.opcode in OPCODES else ""
+        kinds = self.op.sources if self.opcode in self.registry else ""
         return [
             f"{kinds[i] if i < len(kinds) else '?'}{index}" for i, index in enumerate(self.sources)
         ]
 
     def target_slot(self) -> str | None:
         """Target slot name, or None for control instructions."""
-        if self.opcode not in OPCODES:
+        if self.opcode not in self.registry:
             return f"?{self.target}"
         return f"{self.op.target}{self.target}" if self.op.target else None
 
@@ -179,16 +131,18 @@ class Instruction:
         )
 
     @classmethod
-    def decode(cls, word: int) -> Instruction:
+    def decode(cls, word: int, registry: Registry = REGISTRY) -> Instruction:
         """The instruction of a 64-bit word.
 
         Raises
         ------
-        ValueError
-            An unknown unit or opcode, or reserved bits set.
+        InputValueError
+            A word outside 0 .. 2**64 - 1, an unknown unit or opcode, or reserved bits set.
         """
+        if not isinstance(word, int) or not 0 <= word < 1 << 64:
+            raise InputValueError(f"word {word!r}: an instruction word is an integer of 64 bits")
         unit, code = word >> 60 & 0xF, word >> 54 & 0x3F
-        op = _BY_CODE.get((unit, code))
+        op = registry.by_code(unit, code)
         if op is None:
             raise InputValueError(f"word {word:#018x}: unknown unit {unit} / opcode {code}")
         if word >> 32 & 0x1F:
@@ -202,6 +156,7 @@ class Instruction:
             immediate,
             bool(word >> 38 & 1),
             bool(word >> 37 & 1),
+            registry=registry,
         )
 
     def where(self) -> str:
@@ -211,11 +166,16 @@ class Instruction:
         text = self.opcode + " " + ", ".join(self.source_slots())
         if self.target_slot():
             text += f" -> {self.target_slot()}"
-        if self.opcode in OPCODES and self.op.immediate:
-            text += f" = {self.immediate:g}"
+        if self.opcode in self.registry and self.op.immediate:
+            text += f" = {_float32_text(self.immediate)}"
         if self.until_no_change:
             text += " until !change"
         return text
+
+
+def _float32_text(value: float) -> str:
+    """The shortest text that assembles back to the same single-precision immediate."""
+    return np.format_float_positional(np.float32(value), unique=True, trim="-")
 
 
 _LINE = re.compile(
@@ -225,15 +185,15 @@ _LINE = re.compile(
 )
 
 
-def assemble(text: str) -> list[Instruction]:
+def assemble(text: str, registry: Registry = REGISTRY) -> list[Instruction]:
     """Parse program text into instructions.
 
     Raises
     ------
-    ValueError
-        A malformed line, an unknown opcode, slots of the wrong kind or number, a missing or
-        unexpected immediate, ``repeat`` without a closing ``until !change`` (or the reverse);
-        the message names the line.
+    InputValueError
+        A malformed line, an unknown opcode, slots of the wrong kind or number, a missing,
+        unexpected or out-of-range immediate, ``repeat`` without a closing ``until !change`` (or
+        the reverse); the message names the line.
     """
     program: list[Instruction] = []
     pending_repeat = False
@@ -247,62 +207,11 @@ def assemble(text: str) -> list[Instruction]:
                 raise InputValueError(f"line {number}: two repeats in a row open no instruction")
             pending_repeat = True
             continue
-        match = _LINE.fullmatch(line)
-        if not match:
-            raise InputValueError(
-                f"line {number}: cannot parse {line!r}; expected "
-                "'unit.op SRC[, SRC] [-> TARGET] [= IMMEDIATE] [until !change]'"
-            )
-        op = OPCODES.get(match["opcode"])
-        if op is None:
-            raise InputValueError(f"line {number}: unknown opcode {match['opcode']!r}")
-        sources = [s.strip() for s in match["sources"].split(",")]
-        if len(sources) != len(op.sources):
-            raise InputValueError(
-                f"line {number}: {op.mnemonic} takes {len(op.sources)} source slot(s), "
-                f"got {len(sources)}"
-            )
-        for slot, kind in zip(sources, op.sources, strict=True):
-            if slot[0] != kind:
-                raise InputValueError(
-                    f"line {number}: source {slot} of {op.mnemonic} must be a {kind}-slot"
-                )
-        target = match["target"]
-        if op.target and target is None:
-            raise InputValueError(
-                f"line {number}: {op.mnemonic} needs a target slot (-> {op.target}N)"
-            )
-        if not op.target and target is not None:
-            raise InputValueError(f"line {number}: {op.mnemonic} has no target")
-        if target is not None and target[0] != op.target:
-            raise InputValueError(
-                f"line {number}: target {target} of {op.mnemonic} must be a {op.target}-slot"
-            )
-        immediate = 0.0
-        if op.immediate:
-            if match["immediate"] is None:
-                raise InputValueError(f"line {number}: {op.mnemonic} needs '= {op.immediate}'")
-            try:
-                immediate = float(match["immediate"])
-            except ValueError:
-                raise InputValueError(
-                    f"line {number}: immediate {match['immediate']!r} is not a number"
-                ) from None
-        elif match["immediate"] is not None:
-            raise InputValueError(f"line {number}: {op.mnemonic} takes no immediate")
-        until = match["until"] is not None
-        program.append(
-            Instruction(
-                op.mnemonic,
-                tuple(int(s[1:]) for s in sources),
-                int(target[1:]) if target else 0,
-                immediate,
-                pending_repeat or (until and not open_loops),  # alone: a one-instruction loop
-                until,
-                number,
-            )
-        )
-        if program[-1].repeat:
+        instruction = _parse_line(number, line, registry)
+        until = instruction.until_no_change
+        opens = pending_repeat or (until and not open_loops)  # alone: a one-instruction loop
+        program.append(replace(instruction, repeat=opens))
+        if opens:
             open_loops.append(len(program) - 1)
         if until:
             open_loops.pop()
@@ -311,6 +220,72 @@ def assemble(text: str) -> list[Instruction]:
         raise InputValueError("end of program: 'repeat' is not followed by an instruction")
     loops(program)
     return program
+
+
+def _parse_line(number: int, line: str, registry: Registry) -> Instruction:
+    """One instruction line (``repeat`` aside), checked against its registry row."""
+    match = _LINE.fullmatch(line)
+    if not match:
+        raise InputValueError(
+            f"line {number}: cannot parse {line!r}; expected "
+            "'unit.op SRC[, SRC] [-> TARGET] [= IMMEDIATE] [until !change]'"
+        )
+    op = registry.get(match["opcode"])
+    if op is None:
+        raise InputValueError(f"line {number}: unknown opcode {match['opcode']!r}")
+    sources = _sources(number, op, [s.strip() for s in match["sources"].split(",")])
+    target = _target(number, op, match["target"])
+    return Instruction(
+        op.mnemonic,
+        sources,
+        target,
+        _immediate(number, op, match["immediate"]),
+        until_no_change=match["until"] is not None,
+        line=number,
+        registry=registry,
+    )
+
+
+def _sources(number: int, op: ProcessingElement, slots: list[str]) -> tuple[int, ...]:
+    if len(slots) != len(op.sources):
+        raise InputValueError(
+            f"line {number}: {op.mnemonic} takes {len(op.sources)} source slot(s), got {len(slots)}"
+        )
+    for slot, kind in zip(slots, op.sources, strict=True):
+        if slot[0] != kind:
+            raise InputValueError(
+                f"line {number}: source {slot} of {op.mnemonic} must be a {kind}-slot"
+            )
+    return tuple(int(slot[1:]) for slot in slots)
+
+
+def _target(number: int, op: ProcessingElement, target: str | None) -> int:
+    if op.target and target is None:
+        raise InputValueError(f"line {number}: {op.mnemonic} needs a target slot (-> {op.target}N)")
+    if not op.target and target is not None:
+        raise InputValueError(f"line {number}: {op.mnemonic} has no target")
+    if target is not None and target[0] != op.target:
+        raise InputValueError(
+            f"line {number}: target {target} of {op.mnemonic} must be a {op.target}-slot"
+        )
+    return int(target[1:]) if target else 0
+
+
+def _immediate(number: int, op: ProcessingElement, text: str | None) -> float:
+    if op.immediate is None:
+        if text is not None:
+            raise InputValueError(f"line {number}: {op.mnemonic} takes no immediate")
+        return 0.0
+    if text is None:
+        raise InputValueError(f"line {number}: {op.mnemonic} needs '= {op.immediate.name}'")
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputValueError(f"line {number}: immediate {text!r} is not a number") from None
+    try:
+        return op.check_immediate(value)
+    except InputValueError as error:
+        raise InputValueError(f"line {number}: {op.mnemonic}: {error}") from None
 
 
 def loops(program: list[Instruction]) -> dict[int, int]:
@@ -352,9 +327,9 @@ def encode(program: list[Instruction]) -> list[int]:
     return [instruction.encode() for instruction in program]
 
 
-def decode(words: list[int]) -> list[Instruction]:
+def decode(words: list[int], registry: Registry = REGISTRY) -> list[Instruction]:
     """The instructions of instruction words."""
-    return [Instruction.decode(word) for word in words]
+    return [Instruction.decode(word, registry) for word in words]
 
 
 def builtin_programs() -> list[str]:

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from foveacl.detect.cmo import CmoDetector, CmoParams
 from foveacl.detect.detection import Detection
 from foveacl.detect.fovea import FoveaDetector, FoveaParams

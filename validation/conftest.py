@@ -7,6 +7,7 @@ import shutil
 
 import numpy as np
 import pytest
+
 from foveacl import default_device
 
 REQUIRE_TOOLS = os.environ.get("FOVEACL_REQUIRE_TOOLS") == "1"

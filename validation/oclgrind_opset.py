@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 
 import numpy as np
+
 from foveacl import BinaryBatch, GrayBatch, binary, default_device, gray
 from foveacl.detect.cloud_edge import ring_probe
 from foveacl.frontend import preprocess

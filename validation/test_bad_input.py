@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from foveacl import BinaryBatch, GrayBatch, binary, gray
 
 GOOD_GRAY = np.zeros((2, 128, 128), np.float32)

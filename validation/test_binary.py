@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from foveacl import BinaryBatch, binary
-from foveacl.ops import reference
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from foveacl import BinaryBatch, binary
+from foveacl.ops import reference
 from validation.patterns import structured_binary
 
 UNARY = {

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+
 from foveacl.cli import main
 from foveacl.isa import assemble, load_program
 from foveacl.machine.cycle_model import FpgaModel, Stream

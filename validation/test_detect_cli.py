@@ -8,6 +8,7 @@ import cv2
 import numpy as np
 import pyopencl as cl
 import pytest
+
 from foveacl.cli import main
 from foveacl.detect.fovea import FoveaDetector
 from foveacl.frontend.rig import CameraRig

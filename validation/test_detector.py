@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from foveacl.detect.cmo import CmoDetector, CmoParams
 from foveacl.detect.fovea import FoveaDetector, FoveaParams
 from foveacl.frontend.rig import CameraRig

@@ -5,9 +5,10 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import foveacl.runtime.device
 import pyopencl as cl
 import pytest
+
+import foveacl.runtime.device
 from foveacl import (
     KernelBuildError,
     NoOpenCLPlatformError,

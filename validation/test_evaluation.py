@@ -8,6 +8,7 @@ import math
 import cv2
 import numpy as np
 import pytest
+
 from foveacl.evaluation.aot import AotRule, aot_counts, aot_metrics
 from foveacl.evaluation.evaluation import evaluate
 from foveacl.evaluation.groundtruth import discover, load_aot, load_sequence

@@ -9,6 +9,7 @@ import math
 import cv2
 import distributed
 import pytest
+
 from foveacl.cli import main
 from foveacl.evaluation.evaluation import evaluate
 from foveacl.evaluation.groundtruth import discover

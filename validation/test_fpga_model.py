@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget
 
 PAPER = FpgaModel()

@@ -5,11 +5,11 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.placement import TILE, place_foveas
 from foveacl.frontend.preprocess import Preprocessor
 from foveacl.profiling.samples import cloudy_sequence
-
 from validation.test_preprocess import sky_frame
 
 

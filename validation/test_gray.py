@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from foveacl import GrayBatch, gray
-from foveacl.ops import reference
-from foveacl.profiling.catalogue import FLOAT_TOLERANCE
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from foveacl import GrayBatch, gray
+from foveacl.ops import reference
+from foveacl.profiling.catalogue import FLOAT_TOLERANCE
 from validation.patterns import structured_gray
 
 FILTERS = {

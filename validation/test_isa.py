@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
 from foveacl.isa import (
     MAX_LOOP_ITERATIONS,
     OPCODES,
@@ -15,8 +18,6 @@ from foveacl.isa import (
     load_program,
     loops,
 )
-from hypothesis import given
-from hypothesis import strategies as st
 
 PROGRAM = """
 gray.local_average g0 -> g1      # smooth

@@ -7,14 +7,18 @@ import subprocess
 
 import pyopencl as cl
 import pytest
-from foveacl.machine.dimensions import CENTRE_SURROUND, contrast_define, kernel_defines
-from foveacl.runtime.kernel_cache import kernel_root
 
+from foveacl.machine.dimensions import CENTRE_SURROUND, contrast_define, kernel_defines
+from foveacl.ops.registry import REGISTRY
+from foveacl.runtime.kernel_cache import kernel_root
+from foveacl.softcore.fused import dispatch_prelude
 from validation.conftest import require_tool
 
 ROOT = kernel_root()
 HOST_DEFINES = (*kernel_defines(), contrast_define(CENTRE_SURROUND))
 """What the host passes every build (the contrast mask only to contrast.cl, harmless elsewhere)."""
+PRELUDES = {"softcore/fused.cl": dispatch_prelude(REGISTRY)}
+"""Source the host generates before a kernel file: the fused interpreter's dispatch."""
 KERNELS = sorted(p.relative_to(ROOT).as_posix() for p in ROOT.glob("*/*.cl"))
 PROFILES = {
     "default": [],
@@ -49,8 +53,11 @@ def test_every_unit_has_kernels():
 
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("kernel", KERNELS)
-def test_kernel_compiles_under_profile(kernel, profile):
+def test_kernel_compiles_under_profile(kernel, profile, tmp_path):
+    prelude = tmp_path / "prelude.h"
+    prelude.write_text(PRELUDES.get(kernel, ""))
     done = clang(
+        "-include", str(prelude),
         "-Xclang", "-finclude-default-header", "-fsyntax-only", "-Werror",
         "-Wno-unknown-attributes", "-Wno-unknown-pragmas", *PROFILES[profile], str(ROOT / kernel),
     )  # fmt: skip
@@ -81,9 +88,8 @@ def test_kernel_file_states_work_group_size_and_border(kernel):
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_every_kernel_requires_one_work_item_per_work_group(kernel, device):
     """Asked of the built program: each kernel's compile-time work-group size is (1, 1, 1)."""
-    program = device.kernels.program(
-        kernel, HOST_DEFINES[-1:] if kernel.endswith("contrast.cl") else ()
-    )
+    defines = HOST_DEFINES[-1:] if kernel.endswith("contrast.cl") else ()
+    program = device.kernels.program(kernel, defines, PRELUDES.get(kernel, ""))
     names = program.get_info(cl.program_info.KERNEL_NAMES).split(";")
     assert names and all(names)
     for name in names:

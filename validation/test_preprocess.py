@@ -5,6 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+
 from foveacl.frontend import preprocess
 from foveacl.frontend.preprocess import CENTRE_SURROUND, TILE
 
@@ -154,6 +155,7 @@ def test_the_contrast_mask_comes_only_from_the_host(device):
     """contrast.cl has no mask of its own (one source: foveacl.machine.dimensions): built without
     the host's FCL_CONTRAST_K it stops at an #error that names it; with it, it builds."""
     import pyopencl as cl
+
     from foveacl.machine.dimensions import contrast_define, kernel_defines
     from foveacl.runtime.kernel_cache import kernel_root
 

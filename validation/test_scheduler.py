@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from foveacl import scheduler
 from foveacl.isa import Instruction, assemble, load_program
 from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget

@@ -7,6 +7,7 @@ import json
 import cv2
 import numpy as np
 import pytest
+
 from foveacl.cli import main
 from foveacl.sim.geometry import GEOMETRIES, Encounter
 from foveacl.sim.sequence import Camera, Scenario, render

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+
 from foveacl.detect.detection import Detection
 from foveacl.frontend.rig import CameraRig
 from foveacl.track.tracking import KalmanFilter, Tracker, TrackerParams, fit_approach

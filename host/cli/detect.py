@@ -17,6 +17,8 @@ from dataclasses import asdict
 
 import cv2
 import numpy as np
+from tqdm import tqdm
+
 from foveacl.errors import FoveaclError, error_kind
 from foveacl.frontend.rig import CameraRig
 from foveacl.io.files import write_atomically
@@ -33,7 +35,6 @@ from foveacl.pipeline import (
     track_rows,
 )
 from foveacl.track.tracking import TrackReport
-from tqdm import tqdm
 
 SHEET_TILES = 24
 """Tiles of the contact sheet, spread evenly over the frames with a confirmed, updated track."""

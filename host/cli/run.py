@@ -25,6 +25,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the program; returns the exit status."""
     import numpy as np
+
     from foveacl.isa import load_program
     from foveacl.scheduler import SoftCore
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyopencl as cl
+
 from foveacl.errors import InputValueError
 from foveacl.frontend.preprocess import DeviceFrame
 from foveacl.runtime.launch import launch

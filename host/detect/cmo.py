@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError
 from foveacl.frontend.preprocess import check_frame

@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
+
 from foveacl.detect.cloud_edge import ring_probe
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError

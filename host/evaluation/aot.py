@@ -44,6 +44,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
+
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.matching import AOT_MATCH_IOU, AOT_NO_MATCH_IOU, extended_iou
 from foveacl.evaluation.results import COLUMNS

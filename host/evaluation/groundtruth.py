@@ -36,6 +36,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+
 from foveacl.errors import InputValueError
 from foveacl.evaluation.motfile import read_mot_rows
 from foveacl.io.frames import IMAGE_SUFFIXES, image_files

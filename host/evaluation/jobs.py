@@ -27,10 +27,11 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
+from tqdm import tqdm
+
 from foveacl.errors import InputValueError, error_kind
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.metrics import Rule, SequenceEvaluation, evaluate_sequence
-from tqdm import tqdm
 
 
 @dataclass(frozen=True)

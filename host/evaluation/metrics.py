@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import motmetrics as mm
 import numpy as np
+
 from foveacl.evaluation.aot import AotCounts, AotRule, aot_counts
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.matching import MATCH_IOU, grown_iou

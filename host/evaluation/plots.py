@@ -15,11 +15,12 @@ import math
 
 import cv2
 import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.metrics import SequenceEvaluation
 from foveacl.evaluation.tables import Report
-from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
 
 CROP = 96
 """Side in pixels of the crops around the intruder."""

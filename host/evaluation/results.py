@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from foveacl.errors import InputValueError
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.motfile import read_mot_rows

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import motmetrics as mm
 import numpy as np
+
 from foveacl.evaluation.aot import aot_metrics
 from foveacl.evaluation.jobs import Outcome
 from foveacl.evaluation.metrics import Encounter, SequenceEvaluation

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from foveacl.errors import InputValueError
 from foveacl.machine.dimensions import FOVEA_TILES, TILE
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 import pyopencl as cl
+
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.placement import Placement, place_foveas

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+
 from foveacl.errors import InputValueError
 from foveacl.frontend.preprocess import check_frame
 

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError
 from foveacl.track.tracking import TrackReport

@@ -9,53 +9,27 @@ operand (or ``out=``) is one.
 ``flags=True`` also returns :class:`~foveacl.runtime.status.Flags`: the per-fovea global white,
 black and change signals, computed on the device while the rows stream past.
 
-The kernel files are under ``kernels/binary/``; see their headers for the border rules.
+Each op runs a row of the op registry (:mod:`foveacl.ops.registry`); the kernel files are under
+``kernels/binary/``, and their headers give the border rules.
 """
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Callable
+
 import numpy as np
+
 from foveacl.errors import InputTypeError
-from foveacl.runtime.active import ActiveFoveas, fovea_list
+from foveacl.ops.execute import apply
+from foveacl.ops.registry import REGISTRY
+from foveacl.runtime.active import ActiveFoveas
 from foveacl.runtime.batch import BinaryBatch
 from foveacl.runtime.device import DeviceContext
-from foveacl.runtime.launch import KernelName, launch
-from foveacl.runtime.operands import resolve, target
-from foveacl.runtime.status import Flags, StatusLines
-
-NOT_KERNEL = ("binary/logic.cl", "binary_not")
+from foveacl.runtime.status import Flags
 
 BinaryOperand = np.ndarray | BinaryBatch
 BinaryResult = np.ndarray | BinaryBatch | tuple[np.ndarray | BinaryBatch, Flags]
-
-
-def _run(
-    kernel: KernelName,
-    operands: dict[str, BinaryOperand],
-    flags: bool,
-    device: DeviceContext | None,
-    out: BinaryBatch | None,
-    active: ActiveFoveas | None,
-) -> BinaryResult:
-    resolved = resolve(device, binary=operands)
-    result = target(out, resolved, BinaryBatch)
-    foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
-    status = StatusLines(resolved.device, resolved.count, flags, partial=foveas is not None)
-    sources = [batch.buffer for batch in resolved.batches.values()]
-    if kernel == NOT_KERNEL:  # logic kernels all take (a, b, ...); NOT reads a only
-        sources *= 2
-    launch(
-        resolved.device,
-        kernel,
-        resolved.count,
-        *sources,
-        result.buffer,
-        status.buffer,
-        defines=status.defines,
-        active=foveas,
-    )
-    binary = resolved.result(result)
-    return (binary, resolved.per_fovea(status.read())) if flags else binary
 
 
 def erode(
@@ -77,7 +51,8 @@ def erode(
     x : numpy.ndarray or BinaryBatch
         bool, (N, 128, 128) or (128, 128).
     cross : bool
-        Use the cross ``[[0,1,0],[1,1,1],[0,1,0]]`` instead of the full square.
+        Use the cross ``[[0,1,0],[1,1,1],[0,1,0]]`` instead of the full square (PE
+        ``binary.erode_cross``).
     flags : bool
         Also return the status flags of every output fovea.
     device : DeviceContext, optional
@@ -92,8 +67,8 @@ def erode(
     -------
     numpy.ndarray of bool or BinaryBatch, and Flags when ``flags`` is set
     """
-    name = "binary_erode_cross" if cross else "binary_erode"
-    return _run(("binary/erode.cl", name), {"x": x}, flags, device, out, active)
+    element = REGISTRY["binary.erode_cross" if cross else "binary.erode"]
+    return apply(element, {"x": x}, flags=flags, device=device, out=out, active=active)
 
 
 def dilate(
@@ -106,98 +81,80 @@ def dilate(
     active: ActiveFoveas | None = None,
 ) -> BinaryResult:
     """Dilation by the 3x3 square (or the cross), as ``cv2.dilate``; arguments as ``erode``."""
-    name = "binary_dilate_cross" if cross else "binary_dilate"
-    return _run(("binary/dilate.cl", name), {"x": x}, flags, device, out, active)
+    element = REGISTRY["binary.dilate_cross" if cross else "binary.dilate"]
+    return apply(element, {"x": x}, flags=flags, device=device, out=out, active=active)
 
 
-def remove_single_pixels(
-    x: BinaryOperand,
-    *,
-    flags: bool = False,
-    device: DeviceContext | None = None,
-    out: BinaryBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> BinaryResult:
-    """Clear every white pixel that has no white 8-neighbour. Arguments as :func:`erode`."""
-    kernel = ("binary/remove_single_pixels.cl", "binary_remove_single_pixels")
-    return _run(kernel, {"x": x}, flags, device, out, active)
+def _binary_op(mnemonic: str, arguments: tuple[str, ...], doc: str) -> Callable[..., BinaryResult]:
+    """The op of the registry row ``mnemonic``, whose sources are named ``arguments`` (passed by
+    position or by name)."""
+    element = REGISTRY[mnemonic]
+    name = mnemonic.split(".")[1]
+
+    def op(
+        *positional: BinaryOperand,
+        flags: bool = False,
+        device: DeviceContext | None = None,
+        out: BinaryBatch | None = None,
+        active: ActiveFoveas | None = None,
+        **by_name: BinaryOperand,
+    ) -> BinaryResult:
+        operands = _operands(op.__name__, arguments, positional, by_name)
+        return apply(element, operands, flags=flags, device=device, out=out, active=active)
+
+    keyword = inspect.Parameter.KEYWORD_ONLY
+    op.__signature__ = inspect.Signature(
+        [inspect.Parameter(a, inspect.Parameter.POSITIONAL_OR_KEYWORD) for a in arguments]
+        + [inspect.Parameter(o, keyword, default=d) for o, d in _OPTIONS.items()]
+    )
+    op.__name__ = op.__qualname__ = "logic_" + name if name in ("and", "or", "xor", "not") else name
+    op.__doc__ = f"{doc} (PE ``{mnemonic}``).  Arguments as :func:`erode`."
+    return op
 
 
-def reconstruct(
-    marker: BinaryOperand,
-    mask: BinaryOperand,
-    *,
-    flags: bool = False,
-    device: DeviceContext | None = None,
-    out: BinaryBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> BinaryResult:
-    """Binary reconstruction by dilation, 8-connected: the parts of ``mask`` ``marker`` touches.
-
-    Equal to ``skimage.morphology.reconstruction(marker & mask, mask)``.  Iterates on the device
-    until its change flag stays clear; the iteration bound (``FOVEA_PIXELS + 1`` passes) can never
-    be reached before the fixed point.
-
-    Parameters
-    ----------
-    marker, mask : numpy.ndarray or BinaryBatch
-        Equal fovea counts.
-    flags, device, out
-        As for :func:`erode`.
-    """
-    kernel = ("binary/reconstruct.cl", "binary_reconstruct")
-    return _run(kernel, {"marker": marker, "mask": mask}, flags, device, out, active)
+_OPTIONS = {"flags": False, "device": None, "out": None, "active": None}
 
 
-def logic_and(
-    a: BinaryOperand,
-    b: BinaryOperand,
-    *,
-    flags: bool = False,
-    device: DeviceContext | None = None,
-    out: BinaryBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> BinaryResult:
-    """``a & b``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_and"), {"a": a, "b": b}, flags, device, out, active)
+def _operands(
+    function: str,
+    arguments: tuple[str, ...],
+    positional: tuple[BinaryOperand, ...],
+    by_name: dict[str, BinaryOperand],
+) -> dict[str, BinaryOperand]:
+    """The operands of a call by argument name, as Python binds them."""
+    unknown = sorted(set(by_name) - set(arguments))
+    if unknown:
+        raise InputTypeError(f"{function}() got an unexpected argument {unknown[0]!r}")
+    if len(positional) > len(arguments):
+        raise InputTypeError(
+            f"{function}() takes {len(arguments)} operand(s), got {len(positional)}"
+        )
+    named = dict(zip(arguments, positional, strict=False))
+    twice = sorted(set(named) & set(by_name))
+    if twice:
+        raise InputTypeError(f"{function}() got operand {twice[0]!r} twice")
+    named.update(by_name)
+    missing = [a for a in arguments if a not in named]
+    if missing:
+        raise InputTypeError(f"{function}() is missing operand {missing[0]!r}")
+    return {a: named[a] for a in arguments}
 
 
-def logic_or(
-    a: BinaryOperand,
-    b: BinaryOperand,
-    *,
-    flags: bool = False,
-    device: DeviceContext | None = None,
-    out: BinaryBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> BinaryResult:
-    """``a | b``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_or"), {"a": a, "b": b}, flags, device, out, active)
-
-
-def logic_xor(
-    a: BinaryOperand,
-    b: BinaryOperand,
-    *,
-    flags: bool = False,
-    device: DeviceContext | None = None,
-    out: BinaryBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> BinaryResult:
-    """``a ^ b``. Arguments as :func:`erode`."""
-    return _run(("binary/logic.cl", "binary_xor"), {"a": a, "b": b}, flags, device, out, active)
-
-
-def logic_not(
-    x: BinaryOperand,
-    *,
-    flags: bool = False,
-    device: DeviceContext | None = None,
-    out: BinaryBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> BinaryResult:
-    """``~x``. Arguments as :func:`erode`."""
-    return _run(NOT_KERNEL, {"x": x}, flags, device, out, active)
+remove_single_pixels = _binary_op(
+    "binary.remove_single_pixels", ("x",), "Clear every white pixel that has no white 8-neighbour"
+)
+reconstruct = _binary_op(
+    "binary.reconstruct",
+    ("marker", "mask"),
+    "Binary reconstruction by dilation, 8-connected: the parts of ``mask`` that ``marker`` "
+    "touches.  Equal to ``skimage.morphology.reconstruction(marker & mask, mask)``; iterates on "
+    "the device until its change flag stays clear (the bound, ``FOVEA_PIXELS + 1`` passes, is "
+    "never reached before the fixed point)",
+)
+logic_and = _binary_op("binary.and", ("a", "b"), "``a & b``")
+logic_or = _binary_op("binary.or", ("a", "b"), "``a | b``")
+logic_xor = _binary_op("binary.xor", ("a", "b"), "``a ^ b``")
+logic_not = _binary_op("binary.not", ("x",), "``~x``")
 
 
 def pack(x: np.ndarray, *, device: DeviceContext | None = None) -> BinaryBatch:

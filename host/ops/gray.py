@@ -3,49 +3,45 @@
 Every op takes numpy arrays of shape (N, 128, 128) or (128, 128) (uint8 or float32) or
 :class:`~foveacl.runtime.batch.GrayBatch` operands, runs one work-group per fovea on the device,
 and returns numpy with the leading shape of its first operand, or a batch when any operand (or
-``out=``) is one. Border rule of every neighbourhood op: replicate.
+``out=``) is one.  Border rule of every neighbourhood op: replicate.
 
-The kernel files, one per PE, are under ``kernels/gray/``; see their headers for the arithmetic.
+Each op runs a row of the op registry (:mod:`foveacl.ops.registry`); the kernel files, one per PE,
+are under ``kernels/gray/``, and their headers give the arithmetic.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+
 from foveacl.errors import InputValueError
-from foveacl.machine.dimensions import EDGE_ORIENTATIONS
+from foveacl.machine.dimensions import EDGE_MASKS, EDGE_ORIENTATIONS, LAPLACIAN
+from foveacl.ops.execute import apply, execute
+from foveacl.ops.registry import REGISTRY
 from foveacl.runtime.active import ActiveFoveas, fovea_list
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
-from foveacl.runtime.checks import finite_scalar
 from foveacl.runtime.device import DeviceContext
-from foveacl.runtime.launch import KernelName, launch
 from foveacl.runtime.operands import resolve, target
-from foveacl.runtime.status import Flags, StatusLines
+from foveacl.runtime.status import Flags
+
+__all__ = [
+    "EDGE_MASKS",
+    "EDGE_ORIENTATIONS",
+    "LAPLACIAN",
+    "abs",
+    "add",
+    "diffusion",
+    "edge",
+    "local_average",
+    "mul",
+    "sub",
+    "threshold",
+]
+"""The ops, and the masks their kernels are built with (from :mod:`foveacl.machine.dimensions`)."""
 
 GrayOperand = np.ndarray | GrayBatch
 GrayResult = np.ndarray | GrayBatch
-
-
-def _window(
-    kernel: KernelName,
-    x: GrayOperand,
-    imm: float,
-    device: DeviceContext | None,
-    out: GrayBatch | None,
-    active: ActiveFoveas | None,
-) -> GrayResult:
-    operands = resolve(device, gray={"x": x})
-    result = target(out, operands, GrayBatch)
-    foveas = fovea_list(active, operands.device, operands.count, out is not None)
-    launch(
-        operands.device,
-        kernel,
-        operands.count,
-        operands["x"].buffer,
-        result.buffer,
-        imm,
-        active=foveas,
-    )
-    return operands.result(result)
 
 
 def local_average(
@@ -73,7 +69,7 @@ def local_average(
     numpy.ndarray or GrayBatch
         float32, shaped like ``x``.
     """
-    return _window(("gray/local_average.cl", "gray_local_average"), x, 0.0, device, out, active)
+    return apply(REGISTRY["gray.local_average"], {"x": x}, device=device, out=out, active=active)
 
 
 def diffusion(
@@ -103,24 +99,16 @@ def diffusion(
     """
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
         raise InputValueError(f"steps: expected an integer >= 1, got {steps!r}")
-    rate = finite_scalar("rate", rate)
+    element = REGISTRY["gray.diffusion"]
+    rate = element.check_immediate(rate, "rate")
     operands = resolve(device, gray={"x": x})
     result = target(out, operands, GrayBatch)
     foveas = fovea_list(active, operands.device, operands.count, out is not None)
     scratch = GrayBatch.empty(operands.count, operands.device) if steps > 1 else None
-    kernel = ("gray/diffusion.cl", "gray_diffusion")
     source = operands["x"]
     for step in range(int(steps)):  # ping-pong so that the last step lands in result
         step_target = result if (steps - 1 - step) % 2 == 0 else scratch
-        launch(
-            operands.device,
-            kernel,
-            operands.count,
-            source.buffer,
-            step_target.buffer,
-            rate,
-            active=foveas,
-        )
+        execute(element, [source], step_target, rate, unit=operands.device, active=foveas)
         source = step_target
     return operands.result(result)
 
@@ -135,6 +123,8 @@ def edge(
 ) -> GrayResult:
     """Orientation-selective edge response: ``cv2.filter2D(x, -1, EDGE_MASKS[orientation])``.
 
+    Border: replicate (``borderType=cv2.BORDER_REPLICATE``), as every gray neighbourhood PE.
+
     Parameters
     ----------
     x : numpy.ndarray or GrayBatch
@@ -143,11 +133,9 @@ def edge(
     device, out, active
         As for :func:`local_average`.
     """
-    if orientation not in EDGE_ORIENTATIONS:
-        raise InputValueError(
-            f"orientation: expected one of {EDGE_ORIENTATIONS}, got {orientation!r}"
-        )
-    return _window(("gray/edge.cl", "gray_edge"), x, float(orientation), device, out, active)
+    element = REGISTRY["gray.edge"]
+    degrees = element.check_immediate(orientation, "orientation")
+    return apply(element, {"x": x}, degrees, device=device, out=out, active=active)
 
 
 def threshold(
@@ -165,7 +153,8 @@ def threshold(
     ----------
     x : numpy.ndarray or GrayBatch
     level : float, numpy.ndarray or GrayBatch
-        One threshold for every pixel, or a per-pixel threshold batch shaped like ``x``.
+        One threshold for every pixel (compared in float32), or a per-pixel threshold batch shaped
+        like ``x``.
     flags : bool
         Also return the white / black / change status of each output fovea.
     device : DeviceContext, optional
@@ -178,108 +167,41 @@ def threshold(
     -------
     numpy.ndarray of bool or BinaryBatch, and Flags when ``flags`` is set
     """
+    options = {"flags": flags, "device": device, "out": out, "active": active}
     if isinstance(level, (np.ndarray, GrayBatch)):
-        operands = resolve(device, gray={"x": x, "level": level})
-    else:
-        level = finite_scalar("level", level)
-        operands = resolve(device, gray={"x": x})
-    result = target(out, operands, BinaryBatch)
-    foveas = fovea_list(active, operands.device, operands.count, out is not None)
-    status = StatusLines(operands.device, operands.count, flags, partial=foveas is not None)
-    if isinstance(level, float):
-        kernel, args = "gray_threshold", (result.buffer, status.buffer, level)
-    else:
-        kernel, args = (
-            "gray_threshold_map",
-            (operands["level"].buffer, result.buffer, status.buffer),
-        )
-    launch(
-        operands.device,
-        ("gray/threshold.cl", kernel),
-        operands.count,
-        operands["x"].buffer,
-        *args,
-        defines=status.defines,
-        active=foveas,
+        return apply(REGISTRY["gray.threshold_map"], {"x": x, "level": level}, **options)
+    element = REGISTRY["gray.threshold"]
+    return apply(element, {"x": x}, element.check_immediate(level, "level"), **options)
+
+
+def _arithmetic(name: str, symbol: str) -> Callable[..., GrayResult]:
+    """The op of the two-operand PE ``gray.NAME`` and its immediate form ``gray.NAME_imm``."""
+    with_batch, with_scalar = REGISTRY[f"gray.{name}"], REGISTRY[f"gray.{name}_imm"]
+
+    def op(
+        a: GrayOperand,
+        b: float | GrayOperand,
+        *,
+        device: DeviceContext | None = None,
+        out: GrayBatch | None = None,
+        active: ActiveFoveas | None = None,
+    ) -> GrayResult:
+        options = {"device": device, "out": out, "active": active}
+        if isinstance(b, (np.ndarray, GrayBatch)):
+            return apply(with_batch, {"a": a, "b": b}, **options)
+        return apply(with_scalar, {"a": a}, with_scalar.check_immediate(b, "b"), **options)
+
+    op.__name__ = op.__qualname__ = name
+    op.__doc__ = (
+        f"``a {symbol} b`` in float32; ``b`` a gray batch shaped like ``a`` (PE ``gray.{name}``) "
+        f"or a scalar (PE ``gray.{name}_imm``).  Arguments as :func:`local_average`."
     )
-    binary = operands.result(result)
-    return (binary, operands.per_fovea(status.read())) if flags else binary
+    return op
 
 
-def _pointwise(
-    name: str,
-    operands: dict[str, GrayOperand],
-    scalar: float | None,
-    device: DeviceContext | None,
-    out: GrayBatch | None,
-    active: ActiveFoveas | None,
-) -> GrayResult:
-    """Run a pointwise PE over gray operands, with the scalar variant when ``scalar`` is given."""
-    resolved = resolve(device, gray=operands)
-    result = target(out, resolved, GrayBatch)
-    foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
-    first, *second = [batch.buffer for batch in resolved.batches.values()]
-    kernel = name if scalar is None else f"{name}_scalar"
-    launch(  # every arithmetic kernel takes (a, b, scalar, dst); unused operands repeat a
-        resolved.device,
-        ("gray/arithmetic.cl", kernel),
-        resolved.count,
-        first,
-        second[0] if second else first,
-        0.0 if scalar is None else scalar,
-        result.buffer,
-        active=foveas,
-    )
-    return resolved.result(result)
-
-
-def _two_operands(
-    name: str,
-    a: GrayOperand,
-    b: float | GrayOperand,
-    device: DeviceContext | None,
-    out: GrayBatch | None,
-    active: ActiveFoveas | None,
-) -> GrayResult:
-    if isinstance(b, (np.ndarray, GrayBatch)):
-        return _pointwise(name, {"a": a, "b": b}, None, device, out, active)
-    return _pointwise(name, {"a": a}, finite_scalar("b", b), device, out, active)
-
-
-def add(
-    a: GrayOperand,
-    b: float | GrayOperand,
-    *,
-    device: DeviceContext | None = None,
-    out: GrayBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> GrayResult:
-    """``a + b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _two_operands("gray_add", a, b, device, out, active)
-
-
-def sub(
-    a: GrayOperand,
-    b: float | GrayOperand,
-    *,
-    device: DeviceContext | None = None,
-    out: GrayBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> GrayResult:
-    """``a - b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _two_operands("gray_sub", a, b, device, out, active)
-
-
-def mul(
-    a: GrayOperand,
-    b: float | GrayOperand,
-    *,
-    device: DeviceContext | None = None,
-    out: GrayBatch | None = None,
-    active: ActiveFoveas | None = None,
-) -> GrayResult:
-    """``a * b``; ``b`` a gray batch shaped like ``a``, or a scalar."""
-    return _two_operands("gray_mul", a, b, device, out, active)
+add = _arithmetic("add", "+")
+sub = _arithmetic("sub", "-")
+mul = _arithmetic("mul", "*")
 
 
 def abs(  # noqa: A001 - the PE is called abs
@@ -289,5 +211,5 @@ def abs(  # noqa: A001 - the PE is called abs
     out: GrayBatch | None = None,
     active: ActiveFoveas | None = None,
 ) -> GrayResult:
-    """``|x|``."""
-    return _pointwise("gray_abs", {"x": x}, None, device, out, active)
+    """``|x|``. Arguments as :func:`local_average`."""
+    return apply(REGISTRY["gray.abs"], {"x": x}, device=device, out=out, active=active)

@@ -21,6 +21,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+
 from foveacl.errors import InputValueError
 from foveacl.isa import Instruction
 from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget

@@ -11,13 +11,14 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from skimage.morphology import reconstruction
+
 from foveacl.machine.cycle_model import FpgaModel
 from foveacl.machine.dimensions import EDGE_MASKS, EDGE_ORIENTATIONS, LAPLACIAN
 from foveacl.ops import binary, gray, reference
 from foveacl.profiling.samples import SampleFoveas
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext
-from skimage.morphology import reconstruction
 
 
 @dataclass

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
 from foveacl.errors import InputValueError
 from foveacl.runtime.checks import FOVEA
 

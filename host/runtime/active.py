@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyopencl as cl
+
 from foveacl.errors import InputValueError
 from foveacl.runtime.device import DeviceContext
 

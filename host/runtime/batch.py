@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyopencl as cl
+
 from foveacl.errors import InputValueError
 from foveacl.runtime.checks import FOVEA, binary_array, gray_array
 from foveacl.runtime.device import DeviceContext, default_device

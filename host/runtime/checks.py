@@ -6,6 +6,7 @@ import math
 from numbers import Real
 
 import numpy as np
+
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.machine.dimensions import FOVEA
 

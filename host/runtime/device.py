@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import pyopencl as cl
+
 from foveacl.errors import NoOpenCLPlatformError
 from foveacl.runtime.kernel_cache import KernelCache, device_defines
 
@@ -68,9 +69,12 @@ class DeviceContext:
         queue = cl.CommandQueue(
             self.context, properties=cl.command_queue_properties.PROFILING_ENABLE
         )
-        return DeviceContext(
+        unit = DeviceContext(
             self.context, self.device, queue, self.kernels, retain_buffers=self.retain_buffers
         )
+        if self.retain_buffers:  # buffers outlive the unit too: Oclgrind's shadow memory
+            unit._in_flight = self._in_flight
+        return unit
 
     def finish(self) -> None:
         """Wait until every command enqueued on this device has completed."""

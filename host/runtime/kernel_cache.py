@@ -13,6 +13,7 @@ from importlib import resources
 from pathlib import Path
 
 import pyopencl as cl
+
 from foveacl.errors import KernelBuildError
 from foveacl.machine.dimensions import kernel_defines
 
@@ -69,10 +70,12 @@ class KernelCache:
     def __init__(self, context: cl.Context, device_defines: tuple[str, ...] = ()) -> None:
         self._context = context
         self._device_defines = device_defines
-        self._programs: dict[tuple[str, tuple[str, ...]], cl.Program] = {}
-        self._kernels: dict[tuple[str, tuple[str, ...], str], cl.Kernel] = {}
+        self._programs: dict[tuple[str, tuple[str, ...], str], cl.Program] = {}
+        self._kernels: dict[tuple[str, tuple[str, ...], str, str], cl.Kernel] = {}
 
-    def program(self, kernel_file: str, defines: tuple[str, ...] = ()) -> cl.Program:
+    def program(
+        self, kernel_file: str, defines: tuple[str, ...] = (), prelude: str = ""
+    ) -> cl.Program:
         """Build (once) the program of ``kernel_file``, e.g. ``"gray/edge.cl"``.
 
         Parameters
@@ -81,16 +84,18 @@ class KernelCache:
             Path relative to :func:`kernel_root`.
         defines : tuple of str
             Extra build options such as ``("-DFOVEACL_FLAGS=1",)``.
+        prelude : str
+            Generated source to put before the file's text (it should end with a ``#line``).
 
         Raises
         ------
         KernelBuildError
             The device compiler rejected the source; the error carries its log.
         """
-        key = (kernel_file, defines)
+        key = (kernel_file, defines, prelude)
         if key not in self._programs:
             root = kernel_root()
-            source = (root / kernel_file).read_text()
+            source = prelude + (root / kernel_file).read_text()
             options = [*BASE_OPTIONS, *self._device_defines, *defines, f"-I{root}"]
             program = cl.Program(self._context, source)
             try:
@@ -102,9 +107,11 @@ class KernelCache:
             self._programs[key] = program
         return self._programs[key]
 
-    def kernel(self, kernel_file: str, name: str, defines: tuple[str, ...] = ()) -> cl.Kernel:
+    def kernel(
+        self, kernel_file: str, name: str, defines: tuple[str, ...] = (), prelude: str = ""
+    ) -> cl.Kernel:
         """The reusable ``cl.Kernel`` ``name`` of ``kernel_file`` built with ``defines``."""
-        key = (kernel_file, defines, name)
+        key = (kernel_file, defines, prelude, name)
         if key not in self._kernels:
-            self._kernels[key] = cl.Kernel(self.program(kernel_file, defines), name)
+            self._kernels[key] = cl.Kernel(self.program(kernel_file, defines, prelude), name)
         return self._kernels[key]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pyopencl as cl
+
 from foveacl.runtime.active import FOVEA_LIST_DEFINE, FoveaList
 from foveacl.runtime.device import DeviceContext
 
@@ -21,6 +22,7 @@ def launch(
     *args: cl.Buffer | float | int,
     defines: tuple[str, ...] = (),
     active: FoveaList | None = None,
+    prelude: str = "",
 ) -> cl.Event | None:
     """Enqueue ``kernel`` over ``count`` foveas: global size (count,), local size (1,).
 
@@ -38,6 +40,8 @@ def launch(
     active : FoveaList, optional
         Run only these foveas (one work-group each); the kernel variant built with the fovea list
         is used.
+    prelude : str
+        Generated source put before the kernel file's text (the fused interpreter's dispatch).
 
     Returns
     -------
@@ -49,7 +53,7 @@ def launch(
         if not len(active):
             return None
         defines, args, count = (*defines, FOVEA_LIST_DEFINE), (*args, active.buffer), len(active)
-    knl = device.kernels.kernel(kernel[0], kernel[1], defines)
+    knl = device.kernels.kernel(kernel[0], kernel[1], defines, prelude)
     knl.set_args(*[_kernel_arg(a) for a in args])
     event = cl.enqueue_nd_range_kernel(device.queue, knl, (count,), (1,))
     device.hold(*args)

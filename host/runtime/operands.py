@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.checks import binary_array, gray_array

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyopencl as cl
+
 from foveacl.runtime.device import DeviceContext
 from foveacl.runtime.launch import FLAGS_DEFINE
 

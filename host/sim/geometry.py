@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
 from foveacl.errors import InputValueError
 
 GEOMETRIES = {

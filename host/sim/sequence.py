@@ -28,6 +28,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+
 from foveacl.errors import InputValueError
 from foveacl.sim.aircraft import SPAN, coverage
 from foveacl.sim.geometry import Encounter

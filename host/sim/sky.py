@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
 from foveacl.errors import InputValueError
 
 SKIES = ("clear", "cumulus", "overcast", "broken", "glare")

@@ -91,10 +91,11 @@ from numbers import Integral, Real
 from typing import NamedTuple
 
 import numpy as np
+from scipy.optimize import linear_sum_assignment
+
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.rig import CameraRig
-from scipy.optimize import linear_sum_assignment
 
 OUTLIER_SIGMAS = 3.5
 """Residuals beyond this many robust standard deviations (1.4826 MAD) leave the size fit."""

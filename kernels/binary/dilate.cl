@@ -13,5 +13,9 @@
 #define DILATE_ROW_CROSS(w, c, e) (c)
 #define DILATE_OUT_CROSS(n, w, c, e, s) ((n) | (w) | (c) | (e) | (s))
 
-BIN_WINDOW_KERNEL(binary_dilate, 0UL, DILATE_ROW_SQUARE, DILATE_OUT_SQUARE)
-BIN_WINDOW_KERNEL(binary_dilate_cross, 0UL, DILATE_ROW_CROSS, DILATE_OUT_CROSS)
+#define PE_binary_dilate(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
+    BIN_WINDOW_SWEEP(A, DST, 0UL, DILATE_ROW_SQUARE, DILATE_OUT_SQUARE, WITH_STATUS, STATUS)
+FCL_PE_KERNEL(binary_dilate, B, B, B)
+#define PE_binary_dilate_cross(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
+    BIN_WINDOW_SWEEP(A, DST, 0UL, DILATE_ROW_CROSS, DILATE_OUT_CROSS, WITH_STATUS, STATUS)
+FCL_PE_KERNEL(binary_dilate_cross, B, B, B)

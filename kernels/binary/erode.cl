@@ -13,5 +13,9 @@
 #define ERODE_ROW_CROSS(w, c, e) (c)
 #define ERODE_OUT_CROSS(n, w, c, e, s) ((n) & (w) & (c) & (e) & (s))
 
-BIN_WINDOW_KERNEL(binary_erode, ~0UL, ERODE_ROW_SQUARE, ERODE_OUT_SQUARE)
-BIN_WINDOW_KERNEL(binary_erode_cross, ~0UL, ERODE_ROW_CROSS, ERODE_OUT_CROSS)
+#define PE_binary_erode(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
+    BIN_WINDOW_SWEEP(A, DST, ~0UL, ERODE_ROW_SQUARE, ERODE_OUT_SQUARE, WITH_STATUS, STATUS)
+FCL_PE_KERNEL(binary_erode, B, B, B)
+#define PE_binary_erode_cross(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
+    BIN_WINDOW_SWEEP(A, DST, ~0UL, ERODE_ROW_CROSS, ERODE_OUT_CROSS, WITH_STATUS, STATUS)
+FCL_PE_KERNEL(binary_erode_cross, B, B, B)

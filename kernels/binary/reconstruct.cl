@@ -2,7 +2,8 @@
  * Binary processor PE "reconstruction": binary reconstruction by dilation, 8-connected.
  * Reference: skimage.morphology.reconstruction(marker & mask, mask) (method "dilation", 3x3 footprint).
  *
- * Both operands are copied into the work-group's __local memory (two BRAM slots) as 128 rows.  The
+ * Both operands (a = marker, b = mask) are copied into two __local memories of 128 rows, the
+ * scratch BRAM the body names fcl_grown and fcl_limit (BIN_RECONSTRUCT_SCRATCH declares them).  The
  * marker then grows by geodesic dilation, (3x3 dilation) AND mask, applied row by row in place, in
  * a downward and an upward sweep; inside a row, the dilation repeats until the row is stable, so a
  * run of mask pixels touched by the marker fills in one visit.  Passes repeat until one leaves the
@@ -64,29 +65,45 @@ inline bin_beat_t bin_rows_beat(__local const bin_row_t *rows, const int i) {
     return FCL_SHUFFLE2(ulong8, top, bottom, 0, 1, 2, 3, 4, 5, 6, 7);
 }
 
-FCL_FOVEA_KERNEL void binary_reconstruct(__global const bin_row_t *restrict marker,
-                                         __global const bin_row_t *restrict mask,
-                                         __global bin_beat_t *restrict dst,
-                                         __global uint *flags FCL_FOVEA_LIST_ARG) {
-    __local bin_row_t grown[FOVEA_SIZE];
-    __local bin_row_t limit[FOVEA_SIZE];
-    const size_t fovea = FCL_FOVEA();
-    const size_t base = fovea * FOVEA_SIZE;
+/* the two row memories of the reconstruction, at kernel scope */
+#define BIN_RECONSTRUCT_SCRATCH                                                                     \
+    __local bin_row_t fcl_grown[FOVEA_SIZE];                                                        \
+    __local bin_row_t fcl_limit[FOVEA_SIZE];
 
-    FCL_PIPELINE
-    for (int y = 0; y < FOVEA_SIZE; ++y) {
-        limit[y] = mask[base + y];
-        grown[y] = marker[base + y] & limit[y];
+/* MARKER & MASK (beats, global or local) into the row memories.  A statement. */
+#define BIN_LOAD_ROWS(MARKER, MASK)                                                                 \
+    {                                                                                               \
+        FCL_PIPELINE                                                                                \
+        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+            const bin_beat_t fcl_m = (MASK)[fcl_i], fcl_g = (MARKER)[fcl_i] & fcl_m;                \
+            const int fcl_y = fcl_i * BIN_ROWS_PER_BEAT;                                            \
+            fcl_limit[fcl_y] = fcl_m.s01;                                                           \
+            fcl_limit[fcl_y + 1] = fcl_m.s23;                                                       \
+            fcl_limit[fcl_y + 2] = fcl_m.s45;                                                       \
+            fcl_limit[fcl_y + 3] = fcl_m.s67;                                                       \
+            fcl_grown[fcl_y] = fcl_g.s01;                                                           \
+            fcl_grown[fcl_y + 1] = fcl_g.s23;                                                       \
+            fcl_grown[fcl_y + 2] = fcl_g.s45;                                                       \
+            fcl_grown[fcl_y + 3] = fcl_g.s67;                                                       \
+        }                                                                                           \
     }
-    bin_reconstruct_rows(grown, limit);
-    fcl_status_t status;
-    fcl_status_init(&status);
-    __global bin_beat_t *out = dst + fovea * BIN_BEATS_PER_FOVEA;
-    FCL_PIPELINE
-    for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {
-        const bin_beat_t beat = bin_rows_beat(grown, i);
-        if (FOVEACL_FLAGS) fcl_status_beat(&status, beat, out[i]);
-        out[i] = beat;
+
+/* the grown rows out as beats into DST, with the status of the result.  A statement. */
+#define BIN_STORE_ROWS(DST, WITH_STATUS, STATUS)                                                    \
+    {                                                                                               \
+        FCL_PIPELINE                                                                                \
+        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+            const bin_beat_t fcl_beat = bin_rows_beat(fcl_grown, fcl_i);                            \
+            if (WITH_STATUS) fcl_status_beat((STATUS), fcl_beat, (DST)[fcl_i]);                     \
+            (DST)[fcl_i] = fcl_beat;                                                                \
+        }                                                                                           \
     }
-    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);
-}
+
+#define PE_binary_reconstruct(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                            \
+    {                                                                                               \
+        BIN_LOAD_ROWS(A, B)                                                                         \
+        bin_reconstruct_rows(fcl_grown, fcl_limit);                                                 \
+        BIN_STORE_ROWS(DST, WITH_STATUS, STATUS)                                                    \
+    }
+
+FCL_PE_KERNEL_WITH_SCRATCH(binary_reconstruct, B, B, B, BIN_RECONSTRUCT_SCRATCH)

@@ -9,4 +9,6 @@
 #define SINGLE_ROW_ANY(w, c, e) ((w) | (c) | (e))
 #define SINGLE_OUT_HAS_NEIGHBOUR(n, w, c, e, s) ((c) & ((n) | (w) | (e) | (s)))
 
-BIN_WINDOW_KERNEL(binary_remove_single_pixels, 0UL, SINGLE_ROW_ANY, SINGLE_OUT_HAS_NEIGHBOUR)
+#define PE_binary_remove_single_pixels(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
+    BIN_WINDOW_SWEEP(A, DST, 0UL, SINGLE_ROW_ANY, SINGLE_OUT_HAS_NEIGHBOUR, WITH_STATUS, STATUS)
+FCL_PE_KERNEL(binary_remove_single_pixels, B, B, B)

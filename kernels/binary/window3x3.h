@@ -80,20 +80,5 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
         }                                                                                           \
     }
 
-/*
- * Defines kernel NAME(src, dst, flags) applying the PE to every fovea.  With FOVEACL_FLAGS the
- * kernel writes each fovea's status word (white, black, change) to flags[fovea].
- */
-#define BIN_WINDOW_KERNEL(NAME, FILL, ROW_PE, OUT_PE)                                               \
-    FCL_FOVEA_KERNEL void NAME(__global const bin_beat_t *restrict src,                             \
-                               __global bin_beat_t *restrict dst,                                   \
-                               __global uint *restrict flags FCL_FOVEA_LIST_ARG) {                  \
-        const size_t fovea = FCL_FOVEA();                                                           \
-        const size_t base = fovea * BIN_BEATS_PER_FOVEA;                                            \
-        fcl_status_t status;                                                                        \
-        fcl_status_init(&status);                                                                   \
-        BIN_WINDOW_SWEEP(src + base, dst + base, FILL, ROW_PE, OUT_PE, FOVEACL_FLAGS, &status);     \
-        if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);                                 \
-    }
 
 #endif /* FOVEACL_BINARY_WINDOW3X3_H */

@@ -130,6 +130,15 @@ typedef ulong8 bin_beat_t;               /* four binary rows */
 #define BIN_ROWS_PER_BEAT 4
 #define BIN_BEATS_PER_FOVEA (FOVEA_SIZE / BIN_ROWS_PER_BEAT)
 
+/*
+ * Slot kinds.  The ISA names a fovea memory "g" (gray) or "b" (binary); a kernel argument of kind K
+ * has type FCL_SLOT_TYPE_K, and one fovea spans FCL_SLOT_STRIDE_K of them.
+ */
+#define FCL_SLOT_TYPE_G gray_vec_t
+#define FCL_SLOT_TYPE_B bin_beat_t
+#define FCL_SLOT_STRIDE_G GRAY_VECS_PER_FOVEA
+#define FCL_SLOT_STRIDE_B BIN_BEATS_PER_FOVEA
+
 /* ---- global status lines, one word per fovea ---------------------------------------------- */
 #define FCL_FLAG_WHITE 1u    /* every output pixel is 1 */
 #define FCL_FLAG_BLACK 2u    /* every output pixel is 0 */
@@ -215,5 +224,38 @@ inline uint fcl_status_word(const fcl_status_t *s) {
     return fcl_flags_word(fcl_and_lanes(s->all_ones), fcl_or_lanes(s->any_one),
                           fcl_or_lanes(s->any_change));
 }
+
+/*
+ * Processing elements.  Every PE of the two fovea processors is launched as the FPGA's instruction
+ * word describes it (paper section 5.3): two source memories a and b, a target memory dst, and an
+ * immediate; binary targets also drive the status lines (flags).  A PE whose instruction has one
+ * source gets it as both a and b; a PE without an immediate ignores imm.
+ *
+ * A PE file defines the PE's body as a statement macro named PE_<kernel name>:
+ *     PE_NAME(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)
+ * on one fovea (A, B, DST point at its first element, in global or local memory; TAPS is the gray
+ * window's row reader for that memory, gray_taps or gray_taps_local; STATUS an fcl_status_t * that
+ * the body updates when WITH_STATUS), and then FCL_PE_KERNEL(NAME, KA, KB, KT) to make the kernel,
+ * KA, KB and KT the slot kinds (G or B) of a, b and dst.  The fused interpreter
+ * (softcore/fused.cl) expands the same body macros on its local slots, so a PE is written once.
+ */
+#define FCL_PE_KERNEL(NAME, KA, KB, KT) FCL_PE_KERNEL_WITH_SCRATCH(NAME, KA, KB, KT, )
+
+/* the same, with SCRATCH, declarations of __local memories the body uses (OpenCL allows __local
+ * variables at kernel scope only) */
+#define FCL_PE_KERNEL_WITH_SCRATCH(NAME, KA, KB, KT, SCRATCH)                                       \
+    FCL_FOVEA_KERNEL void NAME(__global const FCL_SLOT_TYPE_##KA *restrict a,                       \
+                               __global const FCL_SLOT_TYPE_##KB *restrict b,                       \
+                               __global FCL_SLOT_TYPE_##KT *restrict dst,                           \
+                               __global uint *restrict flags, const float imm FCL_FOVEA_LIST_ARG) { \
+        SCRATCH                                                                                     \
+        const size_t fcl_fovea = FCL_FOVEA();                                                       \
+        fcl_status_t fcl_status;                                                                    \
+        fcl_status_init(&fcl_status);                                                               \
+        PE_##NAME(gray_taps, a + fcl_fovea * FCL_SLOT_STRIDE_##KA,                                  \
+                  b + fcl_fovea * FCL_SLOT_STRIDE_##KB, dst + fcl_fovea * FCL_SLOT_STRIDE_##KT,     \
+                  imm, FOVEACL_FLAGS, &fcl_status);                                                 \
+        if (FOVEACL_FLAGS) flags[fcl_fovea] = fcl_status_word(&fcl_status);                         \
+    }
 
 #endif /* FOVEACL_H */

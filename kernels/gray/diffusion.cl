@@ -12,4 +12,6 @@ inline gray_vec_t pe_diffusion(const gray_window_t w, const float rate) {
     return w.c + rate * laplacian;
 }
 
-GRAY_WINDOW_KERNEL(gray_diffusion, pe_diffusion)
+#define PE_gray_diffusion(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                   \
+    GRAY_WINDOW_SWEEP(TAPS, A, DST, pe_diffusion, IMM)
+FCL_PE_KERNEL(gray_diffusion, G, G, G)

@@ -28,4 +28,6 @@ inline gray_vec_t pe_edge(const gray_window_t w, const float degrees) {
            k[6] * w.sw + k[7] * w.s + k[8] * w.se;
 }
 
-GRAY_WINDOW_KERNEL(gray_edge, pe_edge)
+#define PE_gray_edge(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                   \
+    GRAY_WINDOW_SWEEP(TAPS, A, DST, pe_edge, IMM)
+FCL_PE_KERNEL(gray_edge, G, G, G)

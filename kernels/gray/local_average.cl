@@ -13,4 +13,6 @@ inline gray_vec_t pe_local_average(const gray_window_t w, const float imm) {
     return ((w.nw + w.n + w.ne) + (w.w + w.c + w.e) + (w.sw + w.s + w.se)) / 9.0f;
 }
 
-GRAY_WINDOW_KERNEL(gray_local_average, pe_local_average)
+#define PE_gray_local_average(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                   \
+    GRAY_WINDOW_SWEEP(TAPS, A, DST, pe_local_average, IMM)
+FCL_PE_KERNEL(gray_local_average, G, G, G)

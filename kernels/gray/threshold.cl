@@ -2,7 +2,8 @@
  * Grayscale processor PE "threshold": out = x > level, written as a packed binary fovea, so the
  * result lands in the binary processor's memory directly.
  *   gray_threshold      : level is the immediate (one scalar for the whole batch)
- *   gray_threshold_map  : level is a second gray fovea (a per-pixel, space-variant threshold)
+ *   gray_threshold_map  : level is the second source, a gray fovea (a per-pixel, space-variant
+ *                         threshold)
  * Reference: x > level (NumPy / cv2.compare with CMP_GT).  Pointwise: no border.
  * Work-group: (1, 1, 1), one fovea.  Status word per fovea in flags[] when built with FOVEACL_FLAGS.
  */
@@ -49,26 +50,10 @@ inline bin_beat_t gray_beat(const ulong l0, const ulong h0, const ulong l1, cons
         }                                                                                           \
     }
 
-FCL_FOVEA_KERNEL void gray_threshold(__global const gray_vec_t *restrict src,
-                                     __global bin_beat_t *restrict dst, __global uint *flags,
-                                     const float level FCL_FOVEA_LIST_ARG) {
-    const size_t fovea = FCL_FOVEA();
-    fcl_status_t status;
-    fcl_status_init(&status);
-    GRAY_THRESHOLD_SWEEP(src + fovea * GRAY_VECS_PER_FOVEA, (gray_vec_t)(level),
-                         dst + fovea * BIN_BEATS_PER_FOVEA, FOVEACL_FLAGS, &status);
-    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);
-}
+#define PE_gray_threshold(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                \
+    GRAY_THRESHOLD_SWEEP(A, (gray_vec_t)(IMM), DST, WITH_STATUS, STATUS)
+#define PE_gray_threshold_map(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                            \
+    GRAY_THRESHOLD_SWEEP(A, (B)[fcl_j], DST, WITH_STATUS, STATUS)
 
-FCL_FOVEA_KERNEL void gray_threshold_map(__global const gray_vec_t *restrict src,
-                                         __global const gray_vec_t *restrict level,
-                                         __global bin_beat_t *restrict dst,
-                                         __global uint *flags FCL_FOVEA_LIST_ARG) {
-    const size_t fovea = FCL_FOVEA();
-    const size_t base = fovea * GRAY_VECS_PER_FOVEA;
-    fcl_status_t status;
-    fcl_status_init(&status);
-    GRAY_THRESHOLD_SWEEP(src + base, level[base + fcl_j], dst + fovea * BIN_BEATS_PER_FOVEA,
-                         FOVEACL_FLAGS, &status);
-    if (FOVEACL_FLAGS) flags[fovea] = fcl_status_word(&status);
-}
+FCL_PE_KERNEL(gray_threshold, G, G, B)
+FCL_PE_KERNEL(gray_threshold_map, G, G, B)

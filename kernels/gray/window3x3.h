@@ -5,8 +5,8 @@
  * window of three rows (above, centre, below) is held in registers; each row is kept as itself and
  * shifted one column west and east, so the nine taps of 16 pixels are ready for the processing
  * element (PE) at once.  On an FPGA the window is a partitioned shift register fed by the line
- * buffer; on a CPU it is 9 vector registers.  A PE is an inline function or macro
- * gray_vec_t PE(gray_window_t window, float imm).
+ * buffer; on a CPU it is 9 vector registers.  A window PE is an inline function or macro
+ * gray_vec_t PE(gray_window_t window, float imm), swept over a fovea by GRAY_WINDOW_SWEEP.
  *
  * Border rule: replicate.  Row -1 is row 0, row 128 is row 127, column -1 is column 0 and column 128 is
  * column 127 (clamped addressing, as the FPGA's line buffers do).
@@ -74,13 +74,5 @@ GRAY_TAPS_FUNCTION(gray_taps_local, __local)
         }                                                                                           \
     }
 
-/* Defines kernel NAME(src, dst, imm) that applies PE to every pixel of every fovea. */
-#define GRAY_WINDOW_KERNEL(NAME, PE)                                                                \
-    FCL_FOVEA_KERNEL void NAME(__global const gray_vec_t *restrict src,                             \
-                               __global gray_vec_t *restrict dst,                                   \
-                               const float imm FCL_FOVEA_LIST_ARG) {                                \
-        const size_t base = FCL_FOVEA() * GRAY_VECS_PER_FOVEA;                                      \
-        GRAY_WINDOW_SWEEP(gray_taps, src + base, dst + base, PE, imm);                              \
-    }
 
 #endif /* FOVEACL_GRAY_WINDOW3X3_H */

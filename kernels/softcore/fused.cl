@@ -2,32 +2,35 @@
  * The fused soft core: a whole fovea program in one launch, the way the FPGA's processor array
  * executes the MicroBlaze's instruction stream.
  *
- * Work-group: (1, 1, 1); work-group g is fovea g.  Its fovea context, 4 gray and 16 binary
- * slots, lives in __local memory (the BRAM); the instruction words (host/isa.py) are in __constant
+ * Work-group: (1, 1, 1); work-group g is fovea g.  Its fovea context, its gray and binary
+ * slots, lives in __local memory (the BRAM); the instruction words (foveacl/isa.py) are in __constant
  * memory.  The work-item decodes each word and runs the same PE sweeps as the standalone kernels,
  * local slot to local slot, with its own program counter: loops repeat while the fovea's own change
  * flag is set (at most max_iterations passes), control.skip_black ends the program for a black
  * fovea.  Slots the program reads before writing (live_in) are loaded first; slots it writes are
  * stored back at the end.
  *
+ * The dispatch is generated from the op registry (foveacl/ops/registry.py) by
+ * foveacl/softcore/fused.py, which puts it before this file: the #include of every PE file,
+ * FUSED_SCRATCH (the __local memories their bodies use), FUSED_DISPATCH (one switch case per
+ * opcode), and FUSED_SLOT_ARGS / FUSED_COPY_ALL for the slot counts it is built for.
+ * A new PE needs no edit here.
+ *
  * Outputs per fovea: every binary slot's status word (flags[slot * count + fovea], the last write's
  * white / black / change), how often each instruction ran (runs[fovea * length + pc]) and an
- * outcome (0 finished, 1 skipped, 2 a loop did not settle).
+ * outcome (0 finished, 1 skipped, 2 a loop did not settle, 3 an opcode the build does not know).
  *
- * Border rules and arithmetic: those of each PE's own kernel file.  Local memory: 4 x 64 KiB + 16 x
- * 2 KiB + 4 KiB of reconstruction rows, so this kernel needs a device with 292 KiB of local memory
- * per work-group (CPUs; not GPUs, whose limit is 48 to 228 KiB).
+ * Border rules and arithmetic: those of each PE's own kernel file.  Local memory: FCL_GRAY_SLOTS x
+ * 64 KiB + FCL_BINARY_SLOTS x 2 KiB + 4 KiB of reconstruction rows, 292 KiB for the paper's 4 + 16
+ * slots, so a device with that much local memory per work-group (CPUs; not GPUs, whose limit is 48
+ * to 228 KiB).
  */
-#include "binary/dilate.cl"
-#include "binary/erode.cl"
-#include "binary/logic.cl"
-#include "binary/reconstruct.cl"
-#include "binary/remove_single_pixels.cl"
-#include "gray/arithmetic.cl"
-#include "gray/diffusion.cl"
-#include "gray/edge.cl"
-#include "gray/local_average.cl"
-#include "gray/threshold.cl"
+
+#include "common/foveacl.h"
+
+#if !defined(FUSED_DISPATCH) || !defined(FUSED_SCRATCH) || !defined(FUSED_SLOT_ARGS)
+#error "softcore/fused.cl is built by foveacl.softcore.fused, which generates its dispatch"
+#endif
 
 #define FUSED_GRAY_SLOTS FCL_GRAY_SLOTS
 #define FUSED_BINARY_SLOTS FCL_BINARY_SLOTS
@@ -37,46 +40,23 @@
 #define OUTCOME_FINISHED 0u
 #define OUTCOME_SKIPPED 1u
 #define OUTCOME_NOT_SETTLED 2u
+#define OUTCOME_UNKNOWN_OPCODE 3u
 
-/* unit << 6 | opcode, as in host/isa.py */
-#define OP(unit, code) (((unit) << 6) | (code))
-#define GRAY 0
-#define BINARY 1
-#define CONTROL 2
+/* unit << 6 | opcode, as the instruction word's fields (foveacl/isa.py) */
+#define FCL_OP(unit, code) (((unit) << 6) | (code))
 
-/* copy a 128-row local array to beats (reconstruction results) */
-inline void fused_rows_to_beats(__local const bin_row_t *rows, __local bin_beat_t *beats,
-                                fcl_status_t *status) {
-    FCL_PIPELINE
-    for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {
-        const bin_beat_t beat = bin_rows_beat(rows, i);
-        fcl_status_beat(status, beat, beats[i]);
-        beats[i] = beat;
-    }
-}
+/* what the generated dispatch names: the slots and the gray row reader of the local memory */
+#define FUSED_G(K) gray_slot[K]
+#define FUSED_B(K) binary_slot[K]
+#define FUSED_GRAY_TAPS gray_taps_local
 
-/* beats of MARKER & MASK into the reconstruction's row arrays */
-inline void fused_load_rows(__local const bin_beat_t *marker, __local const bin_beat_t *mask,
-                            __local bin_row_t *grown, __local bin_row_t *limit) {
-    FCL_PIPELINE
-    for (int i = 0; i < BIN_BEATS_PER_FOVEA; ++i) {
-        const bin_beat_t m = mask[i], g = marker[i] & m;
-        const int y = i * BIN_ROWS_PER_BEAT;
-        limit[y] = m.s01;
-        limit[y + 1] = m.s23;
-        limit[y + 2] = m.s45;
-        limit[y + 3] = m.s67;
-        grown[y] = g.s01;
-        grown[y + 1] = g.s23;
-        grown[y + 2] = g.s45;
-        grown[y + 3] = g.s67;
-    }
-}
+/* the soft core's own instruction: drop the fovea when slot SLOT is all black */
+#define PE_control_skip_black(SLOT)                                                                 \
+    if (status_word[SLOT] & FCL_FLAG_BLACK) result = OUTCOME_SKIPPED;
 
-#define FUSED_GRAY_ARGS(k) __global gray_vec_t *restrict g##k
-#define FUSED_BINARY_ARGS(k) __global bin_beat_t *restrict b##k
-
-/* move slot K between global and local memory when MASK has its bit (gray bits 0..3, binary 4..19) */
+/* move slot K between global and local memory when MASK has its bit (gray slots first, then binary);
+ * the generated FUSED_COPY_ALL applies them to every slot, FUSED_SLOT_ARGS names the slots g0.. and
+ * b0.. as kernel arguments */
 #define FUSED_GRAY_COPY(K, MASK, TO_LOCAL)                                                          \
     if ((MASK) >> (K) & 1u) {                                                                       \
         FCL_PIPELINE                                                                                \
@@ -97,41 +77,14 @@ inline void fused_load_rows(__local const bin_beat_t *marker, __local const bin_
                 b##K[binary_base + i] = binary_slot[K][i];                                          \
         }                                                                                           \
     }
-#define FUSED_COPY_ALL(MASK, TO_LOCAL)                                                              \
-    FUSED_GRAY_COPY(0, MASK, TO_LOCAL)                                                              \
-    FUSED_GRAY_COPY(1, MASK, TO_LOCAL)                                                              \
-    FUSED_GRAY_COPY(2, MASK, TO_LOCAL)                                                              \
-    FUSED_GRAY_COPY(3, MASK, TO_LOCAL)                                                              \
-    FUSED_BINARY_COPY(0, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(1, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(2, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(3, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(4, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(5, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(6, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(7, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(8, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(9, MASK, TO_LOCAL)                                                            \
-    FUSED_BINARY_COPY(10, MASK, TO_LOCAL)                                                           \
-    FUSED_BINARY_COPY(11, MASK, TO_LOCAL)                                                           \
-    FUSED_BINARY_COPY(12, MASK, TO_LOCAL)                                                           \
-    FUSED_BINARY_COPY(13, MASK, TO_LOCAL)                                                           \
-    FUSED_BINARY_COPY(14, MASK, TO_LOCAL)                                                           \
-    FUSED_BINARY_COPY(15, MASK, TO_LOCAL)
 
 FCL_FOVEA_KERNEL void softcore_fused(
     __constant const ulong *program, const uint length, const uint max_iterations,
-    const uint live_in, const uint written, const uint count, FUSED_GRAY_ARGS(0),
-    FUSED_GRAY_ARGS(1), FUSED_GRAY_ARGS(2), FUSED_GRAY_ARGS(3), FUSED_BINARY_ARGS(0),
-    FUSED_BINARY_ARGS(1), FUSED_BINARY_ARGS(2), FUSED_BINARY_ARGS(3), FUSED_BINARY_ARGS(4),
-    FUSED_BINARY_ARGS(5), FUSED_BINARY_ARGS(6), FUSED_BINARY_ARGS(7), FUSED_BINARY_ARGS(8),
-    FUSED_BINARY_ARGS(9), FUSED_BINARY_ARGS(10), FUSED_BINARY_ARGS(11), FUSED_BINARY_ARGS(12),
-    FUSED_BINARY_ARGS(13), FUSED_BINARY_ARGS(14), FUSED_BINARY_ARGS(15),
+    const uint live_in, const uint written, const uint count, FUSED_SLOT_ARGS,
     __global uint *restrict flags, __global uint *restrict runs, __global uint *restrict outcome) {
     __local gray_vec_t gray_slot[FUSED_GRAY_SLOTS][GRAY_VECS_PER_FOVEA];
     __local bin_beat_t binary_slot[FUSED_BINARY_SLOTS][BIN_BEATS_PER_FOVEA];
-    __local bin_row_t grown[FOVEA_SIZE];
-    __local bin_row_t limit[FOVEA_SIZE];
+    FUSED_SCRATCH
     __local uint status_word[FUSED_BINARY_SLOTS];
     __local uint loop_start[FUSED_MAX_LOOP_DEPTH], loop_passes[FUSED_MAX_LOOP_DEPTH];
 
@@ -165,95 +118,17 @@ FCL_FOVEA_KERNEL void softcore_fused(
         runs[fovea * length + pc] += 1u;
         fcl_status_t status;
         fcl_status_init(&status);
-        switch (OP(unit, code)) {
-            case OP(GRAY, 0):
-                GRAY_WINDOW_SWEEP(gray_taps_local, gray_slot[a], gray_slot[t], pe_local_average,
-                                  imm);
-                break;
-            case OP(GRAY, 1):
-                GRAY_WINDOW_SWEEP(gray_taps_local, gray_slot[a], gray_slot[t], pe_diffusion, imm);
-                break;
-            case OP(GRAY, 2):
-                GRAY_WINDOW_SWEEP(gray_taps_local, gray_slot[a], gray_slot[t], pe_edge, imm);
-                break;
-            case OP(GRAY, 3):
-                GRAY_THRESHOLD_SWEEP(gray_slot[a], (gray_vec_t)(imm), binary_slot[t], 1, &status);
-                break;
-            case OP(GRAY, 4):
-                GRAY_THRESHOLD_SWEEP(gray_slot[a], gray_slot[b][fcl_j], binary_slot[t], 1,
-                                     &status);
-                break;
-            case OP(GRAY, 5):
-                GRAY_POINTWISE_SWEEP(gray_slot[a], gray_slot[b], 0.0f, gray_slot[t], x + y);
-                break;
-            case OP(GRAY, 6):
-                GRAY_POINTWISE_SWEEP(gray_slot[a], gray_slot[b], 0.0f, gray_slot[t], x - y);
-                break;
-            case OP(GRAY, 7):
-                GRAY_POINTWISE_SWEEP(gray_slot[a], gray_slot[b], 0.0f, gray_slot[t], x * y);
-                break;
-            case OP(GRAY, 8):
-                GRAY_POINTWISE_SWEEP(gray_slot[a], gray_slot[a], 0.0f, gray_slot[t], GRAY_ABS(x));
-                break;
-            case OP(GRAY, 9):
-                GRAY_POINTWISE_SWEEP(gray_slot[a], gray_slot[a], imm, gray_slot[t], x + s);
-                break;
-            case OP(GRAY, 10):
-                GRAY_POINTWISE_SWEEP(gray_slot[a], gray_slot[a], imm, gray_slot[t], x * s);
-                break;
-            case OP(BINARY, 0):
-                BIN_WINDOW_SWEEP(binary_slot[a], binary_slot[t], ~0UL, ERODE_ROW_SQUARE,
-                                 ERODE_OUT_SQUARE, 1, &status);
-                break;
-            case OP(BINARY, 1):
-                BIN_WINDOW_SWEEP(binary_slot[a], binary_slot[t], ~0UL, ERODE_ROW_CROSS,
-                                 ERODE_OUT_CROSS, 1, &status);
-                break;
-            case OP(BINARY, 2):
-                BIN_WINDOW_SWEEP(binary_slot[a], binary_slot[t], 0UL, DILATE_ROW_SQUARE,
-                                 DILATE_OUT_SQUARE, 1, &status);
-                break;
-            case OP(BINARY, 3):
-                BIN_WINDOW_SWEEP(binary_slot[a], binary_slot[t], 0UL, DILATE_ROW_CROSS,
-                                 DILATE_OUT_CROSS, 1, &status);
-                break;
-            case OP(BINARY, 4):
-                BIN_WINDOW_SWEEP(binary_slot[a], binary_slot[t], 0UL, SINGLE_ROW_ANY,
-                                 SINGLE_OUT_HAS_NEIGHBOUR, 1, &status);
-                break;
-            case OP(BINARY, 5):
-                fused_load_rows(binary_slot[a], binary_slot[b], grown, limit);
-                bin_reconstruct_rows(grown, limit);
-                fused_rows_to_beats(grown, binary_slot[t], &status);
-                break;
-            case OP(BINARY, 6):
-                BIN_POINTWISE_SWEEP(binary_slot[a], binary_slot[b], binary_slot[t], x & y, 1,
-                                    &status);
-                break;
-            case OP(BINARY, 7):
-                BIN_POINTWISE_SWEEP(binary_slot[a], binary_slot[b], binary_slot[t], x | y, 1,
-                                    &status);
-                break;
-            case OP(BINARY, 8):
-                BIN_POINTWISE_SWEEP(binary_slot[a], binary_slot[b], binary_slot[t], x ^ y, 1,
-                                    &status);
-                break;
-            case OP(BINARY, 9):
-                BIN_POINTWISE_SWEEP(binary_slot[a], binary_slot[a], binary_slot[t], ~x, 1,
-                                    &status);
-                break;
-            case OP(CONTROL, 0):
-                if (status_word[a] & FCL_FLAG_BLACK) result = OUTCOME_SKIPPED;
-                break;
+        int writes_status = 0; /* the generated case sets it for a binary target */
+        switch (FCL_OP(unit, code)) {
+            FUSED_DISPATCH
             default:
-                result = OUTCOME_NOT_SETTLED; /* the host checks programs: never reached */
+                result = OUTCOME_UNKNOWN_OPCODE; /* the host checks programs: never reached */
                 break;
         }
         if (result != OUTCOME_FINISHED) break;
-        const int binary_target = unit == BINARY || (unit == GRAY && (code == 3 || code == 4));
-        if (binary_target) status_word[t] = fcl_status_word(&status);
+        if (writes_status) status_word[t] = fcl_status_word(&status);
         if (closes) {
-            if (binary_target && (status_word[t] & FCL_FLAG_CHANGE)) {
+            if (writes_status && (status_word[t] & FCL_FLAG_CHANGE)) {
                 if (++loop_passes[depth - 1] >= max_iterations) {
                     result = OUTCOME_NOT_SETTLED;
                     break;
