@@ -3,7 +3,7 @@
 A :class:`Pipeline` joins a detector (``foveacl``: the fovea processors, or ``cmo``: the
 close-minus-open baseline) and the tracker.  Parameters are one flat namespace: every field of the
 detector's parameter class (:class:`foveacl.detect.fovea.FoveaParams` or
-:class:`foveacl.detect.cmo.CmoParams`) and of :class:`foveacl.track.tracking.TrackerParams`; a
+:class:`foveacl.detect.cmo.CmoParams`) and of :class:`foveacl.track.params.TrackerParams`; a
 parameter file is a TOML file of ``name = value`` lines (see :func:`load_params`).
 
 Output rows are MOTChallenge result rows ``frame,id,x,y,w,h,conf,-1,-1,-1``: frames from 1,
@@ -28,7 +28,8 @@ from foveacl.frontend.rig import CameraRig
 from foveacl.io.frames import FrameSource, Skip, open_frames
 from foveacl.io.tomlfile import read_toml
 from foveacl.runtime.device import open_device
-from foveacl.track.tracking import Tracker, TrackerParams, TrackReport
+from foveacl.track.params import TrackerParams
+from foveacl.track.tracker import Tracker, TrackReport
 
 DETECTORS = ("foveacl", "cmo")
 """Detector names, the default first."""

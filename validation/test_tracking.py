@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 from foveacl.detect.detection import Detection
 from foveacl.frontend.rig import CameraRig
-from foveacl.track.tracking import KalmanFilter, Tracker, TrackerParams, fit_approach
+from foveacl.track.approach import fit_approach
+from foveacl.track.kalman import KalmanFilter
+from foveacl.track.params import TrackerParams
+from foveacl.track.tracker import Tracker
 
 FPS = 20.0
 DEG_PER_PX = 0.05

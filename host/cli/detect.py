@@ -32,7 +32,7 @@ from foveacl.pipeline import (
     split_params,
     track_rows,
 )
-from foveacl.track.tracking import TrackReport
+from foveacl.track.tracker import TrackReport
 from tqdm import tqdm
 
 SHEET_TILES = 24

@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError
-from foveacl.track.tracking import TrackReport
+from foveacl.track.tracker import TrackReport
 
 CONFIRMED, COASTING, DETECTION = (0, 200, 0), (0, 220, 255), (0, 0, 255)
 CROP = 64

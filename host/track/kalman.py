@@ -1,0 +1,74 @@
+"""A constant-velocity Kalman filter in azimuth and elevation: one per track of the tracker.
+
+The state is ``[azimuth, elevation, azimuth_rate, elevation_rate]`` (degrees, deg/s), driven by
+white-noise angular acceleration; each measurement is a direction (azimuth, elevation).  The model
+and its noise levels are described in :mod:`foveacl.track.tracker`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+
+class KalmanFilter:
+    """Constant-velocity Kalman filter on ``[azimuth, elevation, azimuth_rate, elevation_rate]``.
+
+    Parameters
+    ----------
+    position : (2,) array_like
+        The first measured direction, degrees.
+    measurement_variance : float
+        Variance of a measured direction per axis, deg^2; also the initial position variance.
+    rate_sigma : float
+        Initial standard deviation of the rates (which start at 0), deg/s.
+    process_noise : float
+        Spectral density of the white-noise acceleration per axis, deg^2/s^3.
+    """
+
+    _H = np.eye(2, 4)
+
+    def __init__(
+        self,
+        position: Sequence[float] | np.ndarray,
+        measurement_variance: float,
+        rate_sigma: float,
+        process_noise: float,
+    ) -> None:
+        self.state = np.array([*np.asarray(position, float), 0.0, 0.0])
+        self.covariance = np.diag([measurement_variance] * 2 + [rate_sigma**2] * 2)
+        self.measurement_covariance = measurement_variance * np.eye(2)
+        self.process_noise = process_noise
+
+    def predict(self, dt: float) -> None:
+        """Advance the state by ``dt`` seconds."""
+        transition = np.eye(4)
+        transition[0, 2] = transition[1, 3] = dt
+        q = self.process_noise
+        noise = np.zeros((4, 4))
+        noise[[0, 1], [0, 1]] = q * dt**3 / 3
+        noise[[0, 1, 2, 3], [2, 3, 0, 1]] = q * dt**2 / 2
+        noise[[2, 3], [2, 3]] = q * dt
+        self.state = transition @ self.state
+        self.covariance = transition @ self.covariance @ transition.T + noise
+
+    def innovation_covariance(self) -> np.ndarray:
+        """Covariance (2, 2) of the next measurement's innovation, deg^2."""
+        return self.covariance[:2, :2] + self.measurement_covariance
+
+    def mahalanobis2(self, positions: np.ndarray) -> np.ndarray:
+        """Squared Mahalanobis distances (n,) of measured directions (n, 2) from the prediction."""
+        innovations = np.asarray(positions, float).reshape(-1, 2) - self.state[:2]
+        solved = np.linalg.solve(self.innovation_covariance(), innovations.T)
+        return np.einsum("ij,ji->i", innovations, solved)
+
+    def update(self, position: Sequence[float] | np.ndarray) -> None:
+        """Correct the state with a measured direction (2,), degrees."""
+        innovation = np.asarray(position, float) - self.state[:2]
+        gain = np.linalg.solve(self.innovation_covariance(), self.covariance[:2, :]).T
+        self.state = self.state + gain @ innovation
+        joseph = np.eye(4) - gain @ self._H  # Joseph form: stays symmetric and positive
+        self.covariance = (
+            joseph @ self.covariance @ joseph.T + gain @ self.measurement_covariance @ gain.T
+        )

@@ -1,0 +1,110 @@
+"""The tracker's tunable parameters, checked when constructed.
+
+What each parameter does, and why its default suits a 20 Hz camera on a small UAV, is in
+:class:`TrackerParams`; the model they tune is described in :mod:`foveacl.track.tracker`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from numbers import Integral, Real
+
+from foveacl.errors import InputValueError
+
+
+def _check_number(name: str, value: object, integer: bool) -> None:
+    """Raise InputValueError unless ``value`` is an integer if ``integer``, else a finite number.
+
+    A bool is neither.
+    """
+    if integer:
+        if not isinstance(value, Integral) or isinstance(value, bool):
+            raise InputValueError(f"{name}: expected an integer, got {value!r}")
+    elif not isinstance(value, Real) or isinstance(value, bool) or not math.isfinite(value):
+        raise InputValueError(f"{name}: expected a finite number, got {value!r}")
+
+
+@dataclass(frozen=True)
+class TrackerParams:
+    """Tunable parameters of :class:`~foveacl.track.tracker.Tracker`.
+
+    The defaults suit a 20 Hz camera on a small UAV.
+
+    Attributes
+    ----------
+    confirm_hits, confirm_window : int
+        M-of-N confirmation: a tentative track needs ``confirm_hits`` detections (its first one
+        included) within its first ``confirm_window`` frames.  4 of 6 (0.3 s at 20 Hz) confirms a
+        target detected in two thirds of the frames, yet random clutter almost never.
+    max_coast : int
+        Consecutive frames without a detection that a confirmed track survives: 10 frames, 0.5 s
+        at 20 Hz, carries an aircraft across a cloud edge.
+    gate : float
+        Largest squared Mahalanobis distance of a detection from a track's prediction: 9.21 is the
+        99% point of the chi-square distribution with 2 degrees of freedom.
+    measurement_sigma_deg : float
+        Standard deviation of a detection's centre per axis, degrees (1 pixel at 0.05 deg/px).
+    shake_sigma_deg : float
+        Standard deviation of the camera's shake per axis, degrees, added to the measurement
+        variance.
+    process_noise : float
+        Spectral density of the angular acceleration, deg^2/s^3: 1 lets the rate wander by 1
+        deg/s in a second, which holds traffic passing 200 m off at 100 m/s (up to 30 deg/s) on
+        one track.
+    initial_rate_sigma : float
+        Standard deviation of a new track's angular rate, deg/s: 10 gates a second detection up
+        to about 30 deg/s away (traffic passing 200 m off at 100 m/s) and still keeps clutter out.
+    ttc_window_s : float
+        Seconds of recent sizes that the time-to-collision fit uses.
+    ttc_min_points : int
+        Fewest sizes in that window for a fit (at least 3).
+    size_bias_px : float
+        Pixels by which the detector's boxes exceed the object on average, taken off width and
+        height before the size: 0 for boxes of the pixels at least half covered, about 0.9 for the
+        simulator's ground truth (pixels covered by at least 5%).
+
+    Raises
+    ------
+    ValueError
+        A field of the wrong type (a count that is not an integer, a value that is not a finite
+        number) or out of its range.
+    """
+
+    confirm_hits: int = 4
+    confirm_window: int = 6
+    max_coast: int = 10
+    gate: float = 9.21
+    measurement_sigma_deg: float = 0.05
+    shake_sigma_deg: float = 0.03
+    process_noise: float = 1.0
+    initial_rate_sigma: float = 10.0
+    ttc_window_s: float = 3.0
+    ttc_min_points: int = 10
+    size_bias_px: float = 0.0
+
+    def __post_init__(self) -> None:
+        for field in fields(self):
+            _check_number(field.name, getattr(self, field.name), integer=field.type == "int")
+        for name in ("confirm_hits", "confirm_window", "gate", "measurement_sigma_deg"):
+            self._require(name, getattr(self, name) > 0, "a positive value")
+        for name in ("max_coast", "shake_sigma_deg", "process_noise", "initial_rate_sigma"):
+            self._require(name, getattr(self, name) >= 0, "a value >= 0")
+        self._require(
+            "confirm_hits",
+            self.confirm_hits <= self.confirm_window,
+            f"at most confirm_window ({self.confirm_window})",
+        )
+        self._require("ttc_window_s", self.ttc_window_s > 0, "a positive value")
+        self._require("ttc_min_points", self.ttc_min_points >= 3, "at least 3")
+        self._require("size_bias_px", 0 <= self.size_bias_px < 1, "0 <= value < 1")
+
+    def _require(self, name: str, holds: bool, expected: str) -> None:
+        """Unless ``holds``, reject field ``name`` as not ``expected`` (InputValueError)."""
+        if not holds:
+            raise InputValueError(f"{name}: expected {expected}, got {getattr(self, name)}")
+
+    @property
+    def measurement_variance(self) -> float:
+        """Variance of a detection's direction per axis, deg^2 (centroid error plus shake)."""
+        return self.measurement_sigma_deg**2 + self.shake_sigma_deg**2

@@ -1,0 +1,374 @@
+"""Multi-target tracking in azimuth and elevation, and time to collision from angular growth.
+
+The paper's control loop (Fig. 2) passes the detector's objects through *Data Association &
+Tracking* to *Motion Prediction* and *Collision Risk Estimation & Decision*.  This module is the
+tracking block: :class:`Tracker` takes each frame's :class:`~foveacl.detect.detection.Detection`
+list and returns one :class:`TrackReport` per confirmed track, which is what a collision-avoidance
+module consumes.  Tracking also carries an aircraft through frames where the detector loses it,
+such as an intruder in front of a cloud edge, where the post-processing rejects it (paper, section
+4.3).
+
+Collision-avoidance interface
+-----------------------------
+Angles are those of :class:`~foveacl.frontend.rig.CameraRig`: azimuth in degrees, 0 at the mosaic's
+centre and positive to the right; elevation in degrees, 0 at its middle row and positive up.  Rates
+are degrees per second with the same signs.  Times are seconds, ``frame / fps``.  Per frame and
+confirmed track a :class:`TrackReport` gives:
+
+``track_id``
+    Positive and unique, handed out in order of confirmation (1, 2, 3, ...) and kept while the
+    track coasts.
+``frame``, ``coasting``
+    The frame, and whether the track had no detection in it (its position is then predicted).
+``x``, ``y``, ``width``, ``height``
+    A pixel box in the rig's mosaic (x right, y down): the detection's box when the track was
+    updated; when coasting, the predicted position with the last detection's size.
+``confidence``
+    The fraction of the last ``confirm_window`` frames that had a detection, 0 to 1.
+``azimuth``, ``elevation``, ``azimuth_rate``, ``elevation_rate``
+    The Kalman filter's direction and its rate of change (deg, deg/s): the filtered estimate when
+    updated, the prediction when coasting.
+``angular_size``, ``angular_growth``
+    The intruder's angular size (deg), the root mean square of the box's width and height in
+    degrees, and its rate of growth (deg/s, positive while approaching), both from the fit
+    below at the frame's time.  Before the fit has enough points the size is the last
+    measurement's and the growth NaN.
+``time_to_collision``, ``time_to_collision_sigma``
+    Seconds to collision at the frame's time from the angular growth, and the estimate's standard
+    deviation; NaN and inf when it cannot be estimated (too few sizes in the window, or the size
+    not growing by more than one standard deviation of its growth).  It assumes a constant closing
+    speed, and that the intruder is on a collision course, which a constant bearing (rates near 0)
+    indicates; a false track on a fixed point of the sky (a cloud's corner) has no growth, so no
+    time to collision.
+``hits``, ``age``
+    Detections assigned to the track so far, and frames since its first detection (inclusive).
+
+Model
+-----
+Each track has a constant-velocity Kalman filter on ``[azimuth, elevation, azimuth_rate,
+elevation_rate]`` with white-noise acceleration of spectral density ``process_noise``
+(deg^2/s^3).  A detection measures the direction with the variance ``measurement_sigma_deg**2 +
+shake_sigma_deg**2``: the detector's centroid error plus the airframe's shake, which moves every
+object in the frame (the simulator's shake: 0.03 degrees standard deviation, 0.5 s time constant),
+taken as white noise.  Directions are the rig's, not compensated by the INS (Fig. 2 joins that in
+at this block): the own aircraft's turns beyond the shake look like the intruder's motion.
+A new track starts at its first detection with rate 0 and the standard deviation
+``initial_rate_sigma``.
+
+Association per frame: detections are gated by the squared Mahalanobis distance of the innovation
+(``gate``, a chi-square threshold with 2 degrees of freedom), then assigned by
+``scipy.optimize.linear_sum_assignment`` on that distance, first to the confirmed tracks, then what
+is left to the tentative ones, so that clutter's tentative tracks never take a confirmed track's
+detection.  Every detection left over starts a tentative track.
+
+Track life: a tentative track is confirmed once it has ``confirm_hits`` detections within its
+first ``confirm_window`` frames, and dropped as soon as it no longer can.  A confirmed track
+coasts through up to ``max_coast`` consecutive frames without a detection and ends at the next
+one.  A frame number skipped in :meth:`Tracker.update` is a frame without detections.
+
+Time to collision: at a constant closing speed ``v`` an object of size ``L`` at range ``R`` spans
+``theta ~ L / R``, so ``1 / theta = (R0 - v t) / L`` is linear in time and the time to collision
+``R / v`` is ``(1 / theta) / (-d(1 / theta) / dt)``.
+:func:`~foveacl.track.approach.fit_approach` fits that line to the sizes measured in the last
+``ttc_window_s`` seconds.  Box sizes are integers, so a measured size has a roughly constant error
+in pixels.  The fit starts from the Theil-Sen line (the median of the pairwise slopes), then refits
+by weighted least squares, weighting each point by the fitted ``theta**4`` (the inverse variance of
+``1 / theta``) and leaving out points beyond
+:data:`~foveacl.track.approach.OUTLIER_SIGMAS` robust standard deviations (boxes merged with a
+cloud's edge).  The time to collision's standard deviation comes from the residuals by the delta
+method, inflated for their correlation from frame to frame (the sub-pixel position, hence the
+quantization error, changes slowly).  The root mean square of width and height is the size because
+it is as smooth as their geometric mean for a square box and nearly as smooth as the longer side
+for a slender one (a head-on aircraft's wings).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from numbers import Integral, Real
+
+import numpy as np
+from foveacl.detect.detection import Detection
+from foveacl.errors import InputTypeError, InputValueError
+from foveacl.frontend.rig import CameraRig
+from foveacl.track.approach import fit_approach
+from foveacl.track.kalman import KalmanFilter
+from foveacl.track.params import TrackerParams
+from scipy.optimize import linear_sum_assignment
+
+_UNASSIGNABLE = 1e12
+"""Cost of a pair outside the gate, so that the assignment never prefers one."""
+
+
+@dataclass(frozen=True)
+class TrackReport:
+    """One confirmed track in one frame: what collision avoidance gets (see the module's text)."""
+
+    track_id: int
+    frame: int
+    coasting: bool
+    x: float
+    y: float
+    width: float
+    height: float
+    confidence: float
+    azimuth: float
+    elevation: float
+    azimuth_rate: float
+    elevation_rate: float
+    angular_size: float
+    angular_growth: float
+    time_to_collision: float
+    time_to_collision_sigma: float
+    hits: int
+    age: int
+
+
+class _Track:
+    """One track's filter, counts and recent sizes."""
+
+    def __init__(
+        self, frame: int, time: float, position: np.ndarray, detection: Detection,
+        size: float, params: TrackerParams,
+    ) -> None:  # fmt: skip
+        self.filter = KalmanFilter(
+            position, params.measurement_variance, params.initial_rate_sigma, params.process_noise
+        )
+        self.first_frame = frame
+        self.track_id = 0  # 0 while tentative
+        self.hits = 0
+        self.misses = 0
+        self.recent: deque[bool] = deque(maxlen=params.confirm_window)
+        self.sizes: deque[tuple[float, float]] = deque()
+        self._record(time, detection, size)
+
+    def _record(self, time: float, detection: Detection, size: float) -> None:
+        self.detection = detection
+        self.hits += 1
+        self.misses = 0
+        self.recent.append(True)
+        self.sizes.append((time, size))
+
+    def hit(self, time: float, position: np.ndarray, detection: Detection, size: float) -> None:
+        self.filter.update(position)
+        self._record(time, detection, size)
+
+    def miss(self) -> None:
+        self.misses += 1
+        self.recent.append(False)
+
+
+class Tracker:
+    """Multi-target tracker of detections in azimuth and elevation (see the module's text).
+
+    Parameters
+    ----------
+    rig : CameraRig
+        Maps the detections' pixels to directions.
+    fps : float
+        Frames per second.
+    params : TrackerParams, optional
+        Tunable parameters; the defaults when omitted.
+
+    Raises
+    ------
+    ValueError
+        A frame rate that is not a positive finite number.
+    """
+
+    def __init__(self, rig: CameraRig, fps: float, params: TrackerParams | None = None) -> None:
+        if not isinstance(fps, Real) or isinstance(fps, bool) or not 0 < fps < math.inf:
+            raise InputTypeError(f"fps: expected a positive frame rate, got {fps!r}")
+        if params is not None and not isinstance(params, TrackerParams):
+            raise InputTypeError(f"params: expected TrackerParams, got {type(params).__name__}")
+        self.rig = rig
+        self.fps = float(fps)
+        self.params = params or TrackerParams()
+        self._tracks: list[_Track] = []
+        self._last_frame = 0
+        self._next_id = 1
+
+    def update(self, frame: int, detections: Sequence[Detection]) -> list[TrackReport]:
+        """Take one frame's detections; return the confirmed tracks of that frame.
+
+        Parameters
+        ----------
+        frame : int
+            The frame number, from 1 and increasing; skipped numbers are frames without
+            detections.
+        detections : sequence of Detection
+            The frame's detections.
+
+        Returns
+        -------
+        list of TrackReport
+            The confirmed tracks, updated or coasting, in order of ``track_id``.
+
+        Raises
+        ------
+        ValueError
+            A frame number that is not an integer above the previous one, or a detection with a
+            value that is not finite or a box under 1 pixel.
+        """
+        if not isinstance(frame, Integral) or isinstance(frame, bool) or frame <= self._last_frame:
+            raise InputValueError(
+                f"frame: expected an integer above the previous frame {self._last_frame}, "
+                f"got {frame!r}"
+            )
+        detections = list(detections)
+        self._check(detections)
+        for skipped in range(self._last_frame + 1, frame):
+            if not self._tracks:
+                break
+            self._step(skipped, [])
+        self._last_frame = int(frame)
+        return self._step(int(frame), detections)
+
+    @staticmethod
+    def _check(detections: list[Detection]) -> None:
+        """Raise unless each detection is a Detection of finite values, its box 1 x 1 or more."""
+        for index, detection in enumerate(detections):
+            if not isinstance(detection, Detection):
+                raise InputTypeError(
+                    f"detections[{index}]: expected a Detection, got {type(detection).__name__}"
+                )
+            for field in fields(Detection):
+                value = getattr(detection, field.name)
+                if not isinstance(value, Real) or not math.isfinite(value):
+                    raise InputValueError(
+                        f"detections[{index}].{field.name}: expected a finite number, got {value!r}"
+                    )
+            if detection.width < 1 or detection.height < 1:
+                raise InputValueError(
+                    f"detections[{index}]: expected a box of at least 1 x 1 pixels, got "
+                    f"{detection.width} x {detection.height}"
+                )
+
+    def _size(self, detection: Detection) -> float:
+        """Angular size of a detection's box, degrees: the RMS of its width and height."""
+        dx, dy = self.rig.deg_per_px
+        bias = self.params.size_bias_px
+        width, height = (detection.width - bias) * dx, (detection.height - bias) * dy
+        return math.sqrt((width**2 + height**2) / 2)
+
+    def _assign(
+        self, tracks: list[_Track], positions: np.ndarray, free: list[int]
+    ) -> list[tuple[_Track, int]]:
+        """Gated minimum-cost pairs of ``tracks`` and the detections ``free`` (indices)."""
+        if not tracks or not free:
+            return []
+        cost = np.stack([track.filter.mahalanobis2(positions[free]) for track in tracks])
+        cost[cost > self.params.gate] = _UNASSIGNABLE
+        rows, columns = linear_sum_assignment(cost)
+        return [
+            (tracks[r], free[c]) for r, c in zip(rows, columns, strict=True)
+            if cost[r, c] < _UNASSIGNABLE
+        ]  # fmt: skip
+
+    def _step(self, frame: int, detections: list[Detection]) -> list[TrackReport]:
+        """Predict, associate, update and age the tracks by one frame; report the confirmed ones."""
+        time = frame / self.fps
+        for track in self._tracks:
+            track.filter.predict(1.0 / self.fps)
+        positions = self._directions(detections)
+        updated, free = self._associate(time, detections, positions)
+        survivors = []
+        for track in self._tracks:
+            if id(track) not in updated:
+                track.miss()
+            if self._survives(track, frame):
+                survivors.append(track)
+        survivors += [self._start(frame, time, detections[i], positions[i]) for i in free]
+        self._tracks = survivors
+        confirmed = sorted((t for t in survivors if t.track_id), key=lambda t: t.track_id)
+        return [self._report(track, frame, time) for track in confirmed]
+
+    def _directions(self, detections: list[Detection]) -> np.ndarray:
+        """Directions (n, 2) of the detections' centres: azimuth and elevation, degrees."""
+        azimuth, elevation = self.rig.to_angles(
+            np.array([d.x for d in detections], float), np.array([d.y for d in detections], float)
+        )
+        return np.stack([azimuth, elevation], axis=1).reshape(-1, 2)
+
+    def _associate(
+        self, time: float, detections: list[Detection], positions: np.ndarray
+    ) -> tuple[set[int], list[int]]:
+        """Update the tracks with the detections assigned to them, the confirmed tracks first.
+
+        Returns the ``id`` of every track updated and the indices of the detections left over.
+        """
+        free = list(range(len(detections)))
+        updated: set[int] = set()
+        confirmed = [t for t in self._tracks if t.track_id]
+        tentative = [t for t in self._tracks if not t.track_id]
+        for group in (confirmed, tentative):
+            for track, index in self._assign(group, positions, free):
+                detection = detections[index]
+                track.hit(time, positions[index], detection, self._size(detection))
+                updated.add(id(track))
+                free.remove(index)
+        return updated, free
+
+    def _survives(self, track: _Track, frame: int) -> bool:
+        """Whether ``track`` lives on after ``frame``; confirms a tentative one with enough hits."""
+        params = self.params
+        if track.track_id:
+            return track.misses <= params.max_coast
+        age = frame - track.first_frame + 1
+        if track.hits + params.confirm_window - age < params.confirm_hits:
+            return False  # can no longer be confirmed
+        if track.hits >= params.confirm_hits:
+            self._confirm(track)
+        return True
+
+    def _start(self, frame: int, time: float, detection: Detection, position: np.ndarray) -> _Track:
+        """A new track at a detection that no track took; confirmed at once with 1-of-N."""
+        track = _Track(frame, time, position, detection, self._size(detection), self.params)
+        if self.params.confirm_hits == 1:
+            self._confirm(track)
+        return track
+
+    def _confirm(self, track: _Track) -> None:
+        """Give ``track`` the next track id."""
+        track.track_id = self._next_id
+        self._next_id += 1
+
+    def _report(self, track: _Track, frame: int, time: float) -> TrackReport:
+        """What collision avoidance gets of a confirmed ``track`` in ``frame`` at ``time`` (s)."""
+        sizes = track.sizes
+        while sizes and sizes[0][0] <= time - self.params.ttc_window_s:
+            sizes.popleft()
+        times, values = zip(*sizes, strict=True) if sizes else ((), ())
+        fit = fit_approach(times, values, time, self.params.ttc_min_points)
+        if not sizes:  # coasting past the window: the last size
+            fit = fit._replace(angular_size=self._size(track.detection))
+        state = track.filter.state
+        coasting = track.misses > 0
+        detection = track.detection
+        if coasting:
+            x, y = (float(v) for v in self.rig.to_pixels(state[0], state[1]))
+        else:
+            x, y = detection.x, detection.y
+        return TrackReport(
+            track_id=track.track_id,
+            frame=frame,
+            coasting=coasting,
+            x=float(x),
+            y=float(y),
+            width=float(detection.width),
+            height=float(detection.height),
+            confidence=sum(track.recent) / self.params.confirm_window,
+            azimuth=float(state[0]),
+            elevation=float(state[1]),
+            azimuth_rate=float(state[2]),
+            elevation_rate=float(state[3]),
+            angular_size=float(fit.angular_size),
+            angular_growth=float(fit.angular_growth),
+            time_to_collision=float(fit.time_to_collision),
+            time_to_collision_sigma=float(fit.time_to_collision_sigma),
+            hits=track.hits,
+            age=frame - track.first_frame + 1,
+        )
