@@ -34,7 +34,7 @@ from foveacl.pipeline import (
     split_params,
     track_rows,
 )
-from foveacl.track.tracking import TrackReport
+from foveacl.track.tracker import TrackReport
 
 SHEET_TILES = 24
 """Tiles of the contact sheet, spread evenly over the frames with a confirmed, updated track."""
