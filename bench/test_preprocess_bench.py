@@ -11,7 +11,8 @@ import cv2
 import numpy as np
 import pytest
 from foveacl.frontend.placement import place_foveas
-from foveacl.frontend.preprocess import CENTRE_SURROUND, Preprocessor
+from foveacl.frontend.preprocessor import Preprocessor
+from foveacl.machine.dimensions import CENTRE_SURROUND
 from foveacl.profiling.samples import cloudy_sequence
 
 FRAMES = {"1920x1080": (1920, 1080), "4650x1280": (4650, 1280)}

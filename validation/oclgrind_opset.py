@@ -12,9 +12,12 @@ import sys
 import numpy as np
 from foveacl import BinaryBatch, GrayBatch, binary, default_device, gray
 from foveacl.detect.cloud_edge import ring_probe
-from foveacl.frontend import preprocess
+from foveacl.frontend import preproc_kernels
+from foveacl.frontend.frame_memory import DeviceFrame
 from foveacl.frontend.placement import place_foveas
+from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import assemble
+from foveacl.machine.dimensions import CENTRE_SURROUND
 from foveacl.ops import reference
 from foveacl.scheduler import SoftCore
 
@@ -57,11 +60,11 @@ class _Result:
 
 def preprocessed(frame: np.ndarray) -> _Result:
     masks = [
-        preprocess.candidates(frame, 1.5, 60.0).mask,
-        preprocess.adaptive_threshold(frame, 5, 2.5, invert=True).mask,
+        preproc_kernels.candidates(frame, 1.5, 60.0).mask,
+        preproc_kernels.adaptive_threshold(frame, 5, 2.5, invert=True).mask,
     ]
-    counts = preprocess.candidates(frame, 1.5, 60.0).tile_counts
-    found = preprocess.Preprocessor(70, 45, g=60.0, a=1.5, adapt=False).run(frame)
+    counts = preproc_kernels.candidates(frame, 1.5, 60.0).tile_counts
+    found = Preprocessor(70, 45, g=60.0, a=1.5, adapt=False).run(frame)
     foveas = found.batch.to_numpy().ravel() if found.batch is not None else np.zeros(0)
     return _Result(np.concatenate([np.stack(masks).ravel(), counts.ravel() > 0, foveas]))
 
@@ -70,7 +73,7 @@ def preprocessed_reference(frame: np.ndarray) -> np.ndarray:
     import cv2
 
     contrast = cv2.filter2D(
-        frame, cv2.CV_16S, preprocess.CENTRE_SURROUND.astype(np.float32),
+        frame, cv2.CV_16S, CENTRE_SURROUND.astype(np.float32),
         borderType=cv2.BORDER_REPLICATE,
     )  # fmt: skip
     density = cv2.boxFilter(np.abs(contrast.astype(np.float64)), -1, (7, 7), normalize=False,
@@ -136,7 +139,7 @@ def main() -> int:
         "not": (lambda: binary.logic_not(p), lambda: ~a),
         "pack/unpack": (lambda: binary.pack(a), lambda: a),
         "ring_probe": (
-            lambda: _Result(ring_probe(preprocess.DeviceFrame.of(frame), probes)),
+            lambda: _Result(ring_probe(DeviceFrame.of(frame), probes)),
             lambda: reference.ring_probe(frame, probes),
         ),
         "fused program": (lambda: fused(x), lambda: fused_reference(x)),

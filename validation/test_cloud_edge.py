@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from foveacl.detect.cloud_edge import ring_probe
-from foveacl.frontend.preprocess import DeviceFrame
+from foveacl.frontend.frame_memory import DeviceFrame
 from foveacl.ops import reference
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.placement import TILE, place_foveas
-from foveacl.frontend.preprocess import Preprocessor
+from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.profiling.samples import cloudy_sequence
 
 from validation.test_preprocess import sky_frame

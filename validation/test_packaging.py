@@ -27,7 +27,7 @@ from foveacl.scheduler import SoftCore
 core = SoftCore(x)
 report = core.run(load_program("paper"), "fused")
 assert report.ops("binary") == 2 * 50
-from foveacl.frontend.preprocess import Preprocessor
+from foveacl.frontend.preprocessor import Preprocessor
 frame = np.random.default_rng(1).integers(0, 256, (100, 150)).astype(np.uint8)
 assert Preprocessor(150, 100, g=0.0, adapt=False).run(frame).batch.count >= 1
 print("installed kernels at", kernel_root())

@@ -5,8 +5,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
-from foveacl.frontend import preprocess
-from foveacl.frontend.preprocess import CENTRE_SURROUND, TILE
+from foveacl.frontend import preproc_kernels as preprocess
+from foveacl.frontend.frame_input import check_frame
+from foveacl.machine.dimensions import CENTRE_SURROUND, TILE
 
 SIZES = [(64, 64), (37, 100), (33, 65), (1, 1), (130, 7), (480, 640)]
 
@@ -110,9 +111,9 @@ def test_padding_never_yields_a_candidate():
 def test_frame_input_rule():
     gray = np.arange(12 * 20, dtype=np.uint8).reshape(12, 20)
     bgr = cv2.cvtColor(gray, cv2.COLOR_GRAY2BGR)
-    np.testing.assert_array_equal(preprocess.check_frame(bgr), gray)
+    np.testing.assert_array_equal(check_frame(bgr), gray)
     deep = np.array([[0, 128, 129, 385, 65535]], np.uint16)
-    np.testing.assert_array_equal(preprocess.check_frame(deep), [[0, 0, 1, 1, 255]])
+    np.testing.assert_array_equal(check_frame(deep), [[0, 0, 1, 1, 255]])
 
 
 @pytest.mark.parametrize(

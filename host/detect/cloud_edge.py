@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 from foveacl.errors import InputValueError
-from foveacl.frontend.preprocess import DeviceFrame
+from foveacl.frontend.frame_memory import DeviceFrame
 from foveacl.runtime.launch import launch
 
 

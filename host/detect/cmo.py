@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError
-from foveacl.frontend.preprocess import check_frame
+from foveacl.frontend.frame_input import check_frame
 
 STAGES = ("cmo",)
 

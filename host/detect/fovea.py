@@ -28,7 +28,7 @@ import numpy as np
 from foveacl.detect.cloud_edge import ring_probe
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError
-from foveacl.frontend.preprocess import Preprocessor
+from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import Instruction, load_program
 from foveacl.runtime.device import DeviceContext
 from foveacl.scheduler import MODES, SoftCore
@@ -140,7 +140,8 @@ class FoveaDetector:
         Raises
         ------
         ValueError
-            A frame of the wrong size or type (see :func:`foveacl.frontend.preprocess.check_frame`).
+            A frame of the wrong size or type (see
+            :func:`foveacl.frontend.frame_input.check_frame`).
         """
         clock = time.perf_counter()
         candidates = self.preprocessor.run(frame)

@@ -17,40 +17,29 @@
 #define ADAPTIVE_R (ADAPTIVE_BLOCK / 2)
 #define ADAPTIVE_N (ADAPTIVE_BLOCK * ADAPTIVE_BLOCK)
 
+/* a row's sum over the BLOCK taps centred on each pixel */
+inline short16 block_row_sum(const strip_taps_t *t) {
+    short16 h = 0;
+    FCL_UNROLL
+    for (int dx = RADIUS - ADAPTIVE_R; dx <= RADIUS + ADAPTIVE_R; ++dx) h += t->d[dx];
+    return h;
+}
+
+/* the lanes of strip (x0, y) whose pixel is above mean - delta (polarity 0) or not (polarity 1) */
+inline int16 adaptive_lanes(__global const uchar *frame, const short16 total, const int delta,
+                            const int polarity, const int x0, const int y, const int width,
+                            const int height, const int pitch) {
+    const short16 pixel = strip_u8(frame + FCL_MIN(y, height - 1) * pitch, x0, width);
+    const short16 mean = (total * (short16)(2) + (short16)(ADAPTIVE_N)) / (short16)(2 * ADAPTIVE_N);
+    const short16 above = pixel > mean - (short16)((short)delta);
+    return FCL_CONVERT(polarity ? ~above : above, int16);
+}
+
 FCL_FOVEA_KERNEL void preproc_adaptive(__global const uchar *restrict frame,
                                        __global ushort *restrict mask,
                                        __global uint *restrict tile_counts, const int delta,
                                        const int polarity, const int width, const int height,
                                        const int pitch) {
-    const int band = (int)get_group_id(0);
-    const int y0 = band * BAND_ROWS;
-    const int strips = pitch / STRIP, tiles_x = pitch / FCL_TILE;
-    uint tile_count = 0;
-    FCL_PIPELINE
-    for (int x0 = 0; x0 < pitch; x0 += STRIP) {
-        short16 h0 = 0, h1 = 0, h2 = 0, h3 = 0, h4 = 0, h5 = 0, h6 = 0, total = 0;
-        FCL_PIPELINE
-        for (int r = y0 - 2 * ADAPTIVE_R; r < y0 + BAND_ROWS + ADAPTIVE_R; ++r) {
-            __global const uchar *row = frame + FCL_CLAMP(r, 0, height - 1) * pitch;
-            strip_taps_t taps;
-            strip_taps(strip_u8(row, x0 - STRIP, width), strip_u8(row, x0, width),
-                       strip_u8(row, x0 + STRIP, width), &taps);
-            short16 h = 0;
-            FCL_UNROLL
-            for (int dx = RADIUS - ADAPTIVE_R; dx <= RADIUS + ADAPTIVE_R; ++dx) h += taps.d[dx];
-            /* a window of ADAPTIVE_BLOCK rows: the oldest leaves from position 7 - BLOCK */
-            const short16 leaving = ADAPTIVE_BLOCK == 7 ? h0 : ADAPTIVE_BLOCK == 5 ? h2 : h4;
-            total += h - leaving;
-            WINDOW7_PUSH(h0, h1, h2, h3, h4, h5, h6, h)
-            const int y = r - ADAPTIVE_R;
-            if (y < y0) continue;
-            const short16 pixel = strip_u8(frame + FCL_MIN(y, height - 1) * pitch, x0, width);
-            const short16 mean =
-                (total * (short16)(2) + (short16)(ADAPTIVE_N)) / (short16)(2 * ADAPTIVE_N);
-            const short16 above = pixel > mean - (short16)((short)delta);
-            const short16 white = (polarity ? ~above : above) & strip_inside(x0, y, width, height);
-            store_candidates(mask, y * strips + x0 / STRIP, FCL_CONVERT(white, int16), &tile_count);
-        }
-        flush_tile(tile_counts, band, tiles_x, x0, &tile_count);
-    }
+    BAND_THRESHOLD_SWEEP(short16, ADAPTIVE_R, frame, row_taps_u8, block_row_sum,
+                         adaptive_lanes(frame, total, delta, polarity, x0, y, width, height, pitch))
 }

@@ -33,10 +33,8 @@ FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
         short16 a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0; /* rows r-3 .. r+3 */
         FCL_PIPELINE
         for (int r = y0 - RADIUS; r < y0 + BAND_ROWS + RADIUS; ++r) {
-            __global const uchar *row = frame + FCL_CLAMP(r, 0, height - 1) * pitch;
             strip_taps_t taps;
-            strip_taps(strip_u8(row, x0 - STRIP, width), strip_u8(row, x0, width),
-                       strip_u8(row, x0 + STRIP, width), &taps);
+            row_taps_u8(frame + FCL_CLAMP(r, 0, height - 1) * pitch, x0, width, &taps);
             CONTRAST_ACCUMULATE(a0, 6)
             CONTRAST_ACCUMULATE(a1, 5)
             CONTRAST_ACCUMULATE(a2, 4)

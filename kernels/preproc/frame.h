@@ -7,6 +7,8 @@
  * three rows above and below, through a 7-row window held in registers.  The window operator of a
  * kernel is fed one input row at a time and keeps seven partial output rows, so every input pixel
  * is read once per strip (the FPGA's line buffers read each pixel once per frame).
+ * The thresholding PEs (candidates.cl, adaptive.cl) share that sweep, BAND_THRESHOLD_SWEEP below,
+ * and differ only in what they sum across a row and how they decide a pixel.
  *
  * Border rule: replicate, relative to the real W x H frame: row -1 is row 0, column W is column
  * W - 1 (OpenCV's BORDER_REPLICATE on the unpadded frame).  Padding pixels never become candidates.
@@ -66,6 +68,16 @@ inline void strip_taps(const short16 left, const short16 centre, const short16 r
                            17, 18);
 }
 
+/* the taps of the strip at X0 of a row, from the row's strips X0 - 16, X0 and X0 + 16 */
+#define ROW_TAPS_FUNCTION(NAME, TYPE, STRIP_OF)                                                     \
+    inline void NAME(__global const TYPE *row, const int x0, const int width, strip_taps_t *t) {    \
+        strip_taps(STRIP_OF(row, x0 - STRIP, width), STRIP_OF(row, x0, width),                      \
+                   STRIP_OF(row, x0 + STRIP, width), t);                                            \
+    }
+
+ROW_TAPS_FUNCTION(row_taps_u8, uchar, strip_u8)
+ROW_TAPS_FUNCTION(row_taps_s16, short, strip_s16)
+
 /* slide a 7-row window of per-row values: W0 (the oldest) leaves, ROW joins as the newest */
 #define WINDOW7_PUSH(W0, W1, W2, W3, W4, W5, W6, ROW)                                               \
     {                                                                                               \
@@ -77,6 +89,9 @@ inline void strip_taps(const short16 left, const short16 centre, const short16 r
         W5 = W6;                                                                                    \
         W6 = (ROW);                                                                                 \
     }
+
+/* the oldest value of a window of the last 2R + 1 rows (R = 1, 2, 3) in W0 .. W6: W(6 - 2R) */
+#define WINDOW7_LEAVING(R, W0, W2, W4) ((R) == 3 ? (W0) : (R) == 2 ? (W2) : (W4))
 
 /* lanes of a strip of row y inside the real frame (-1) or in its padding (0) */
 inline short16 strip_inside(const int x0, const int y, const int width, const int height) {
@@ -99,5 +114,40 @@ inline void flush_tile(__global uint *tile_counts, const int band, const int til
         *tile_count = 0;
     }
 }
+
+/*
+ * The sweep of a thresholding PE over its band, as the body of a kernel whose parameters include
+ * mask, tile_counts, width, height and pitch (preproc/candidates.cl, preproc/adaptive.cl).
+ * Strip by strip, the rows y0 - 2R .. y0 + 31 + R of SOURCE (clamped to the real frame: replicate)
+ * each give the SUM_T row sum ROW_SUM(&taps) of their taps (ROW_TAPS: row_taps_u8 or
+ * row_taps_s16); total is the sum over the last 2R + 1 rows, the window centred on output row
+ * y = r - R.  For every y of the band, CANDIDATES, an int16 expression that may use x0, y and
+ * total, gives the strip's candidate lanes (-1 / 0); lanes in the padding are cleared, and the
+ * lanes go to the bit mask and the tile counts.  Fixed trip counts: pitch / 16 strips of
+ * BAND_ROWS + 3R rows.
+ */
+#define BAND_THRESHOLD_SWEEP(SUM_T, R, SOURCE, ROW_TAPS, ROW_SUM, CANDIDATES)                       \
+    const int band = (int)get_group_id(0);                                                          \
+    const int y0 = band * BAND_ROWS;                                                                \
+    const int strips = pitch / STRIP, tiles_x = pitch / FCL_TILE;                                   \
+    uint tile_count = 0;                                                                            \
+    FCL_PIPELINE                                                                                    \
+    for (int x0 = 0; x0 < pitch; x0 += STRIP) {                                                     \
+        /* row sums of the last seven rows, oldest first, and the window's total */                 \
+        SUM_T h0 = 0, h1 = 0, h2 = 0, h3 = 0, h4 = 0, h5 = 0, h6 = 0, total = 0;                    \
+        FCL_PIPELINE                                                                                \
+        for (int r = y0 - 2 * (R); r < y0 + BAND_ROWS + (R); ++r) {                                 \
+            strip_taps_t taps;                                                                      \
+            ROW_TAPS((SOURCE) + FCL_CLAMP(r, 0, height - 1) * pitch, x0, width, &taps);             \
+            const SUM_T h = ROW_SUM(&taps);                                                         \
+            total += h - WINDOW7_LEAVING(R, h0, h2, h4);                                            \
+            WINDOW7_PUSH(h0, h1, h2, h3, h4, h5, h6, h)                                             \
+            const int y = r - (R); /* the window now covers rows y - R .. y + R */                  \
+            if (y < y0) continue;                                                                   \
+            const int16 inside = FCL_CONVERT(strip_inside(x0, y, width, height), int16);            \
+            store_candidates(mask, y * strips + x0 / STRIP, (CANDIDATES) & inside, &tile_count);    \
+        }                                                                                           \
+        flush_tile(tile_counts, band, tiles_x, x0, &tile_count);                                    \
+    }
 
 #endif /* FOVEACL_PREPROC_FRAME_H */
