@@ -13,7 +13,7 @@ import numpy as np
 import pyopencl as cl
 
 from foveacl.errors import InputValueError
-from foveacl.frontend.preprocess import DeviceFrame
+from foveacl.frontend.frame_memory import DeviceFrame
 from foveacl.runtime.launch import launch
 
 
