@@ -5,13 +5,29 @@
 >>> smooth = gray.local_average(foveas)      # (N, 128, 128) float32 or uint8 in, float32 out
 >>> mask = gray.threshold(smooth, 40.0)      # packed binary foveas, bool out
 >>> mask, flags = binary.erode(mask, flags=True)
+
+The OpenCL names below are imported on first use, so that the layers without OpenCL (the
+evaluation, the simulator, parameter checks) load none of it.
 """
 
+from __future__ import annotations
+
+import importlib
+
 from foveacl.errors import FoveaclError, KernelBuildError, NoOpenCLPlatformError
-from foveacl.ops import binary, gray
-from foveacl.runtime.batch import BinaryBatch, GrayBatch
-from foveacl.runtime.device import DeviceContext, default_device, list_devices, open_device
-from foveacl.runtime.status import Flags
+
+_LAZY = {
+    "BinaryBatch": "foveacl.runtime.batch",
+    "GrayBatch": "foveacl.runtime.batch",
+    "DeviceContext": "foveacl.runtime.device",
+    "default_device": "foveacl.runtime.device",
+    "list_devices": "foveacl.runtime.device",
+    "open_device": "foveacl.runtime.device",
+    "Flags": "foveacl.runtime.status",
+}
+"""The OpenCL names of the package and the module each comes from."""
+_LAZY_MODULES = {"binary": "foveacl.ops.binary", "gray": "foveacl.ops.gray"}
+"""The op modules the package offers as attributes."""
 
 __all__ = [
     "BinaryBatch",
@@ -29,3 +45,20 @@ __all__ = [
 ]
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str) -> object:
+    """Import one of the OpenCL names on first use (PEP 562), then keep it as an attribute."""
+    if name in _LAZY_MODULES:
+        value = importlib.import_module(_LAZY_MODULES[name])
+    elif name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    """The module's names, the ones not imported yet included."""
+    return sorted({*globals(), *__all__})

@@ -2,111 +2,33 @@
 
 A :class:`Pipeline` joins a detector (``foveacl``: the fovea processors, or ``cmo``: the
 close-minus-open baseline) and the tracker.  Parameters are one flat namespace: every field of the
-detector's parameter class (:class:`foveacl.detect.fovea.FoveaParams` or
-:class:`foveacl.detect.cmo.CmoParams`) and of :class:`foveacl.track.tracking.TrackerParams`; a
-parameter file is a TOML file of ``name = value`` lines (see :func:`load_params`).
+detector's parameter class and of the tracker's, listed and checked by :mod:`foveacl.parameters`
+(which also reads parameter files).
 
 Output rows are MOTChallenge result rows ``frame,id,x,y,w,h,conf,-1,-1,-1``: frames from 1,
 ``id`` the confirmed track's id, the pixel box of its detection (its predicted box while it
-coasts), one row per confirmed track per frame.
+coasts), one row per confirmed track per frame.  :func:`run_on_sequence` is the runner that the
+evaluation's jobs take (a :class:`foveacl.evaluation.jobs.DetectorRunner`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from foveacl.detect.cmo import CmoDetector, CmoParams
+from foveacl.detect.cmo import CmoDetector
 from foveacl.detect.detection import Detection
-from foveacl.detect.fovea import FoveaDetector, FoveaParams
+from foveacl.detect.fovea import FoveaDetector
+from foveacl.detect.params import FoveaParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.rig import CameraRig
 from foveacl.io.frames import FrameSource, Skip, open_frames
-from foveacl.io.tomlfile import read_toml
+from foveacl.parameters import split_params
 from foveacl.runtime.device import open_device
-from foveacl.track.tracking import Tracker, TrackerParams, TrackReport
-
-DETECTORS = ("foveacl", "cmo")
-"""Detector names, the default first."""
-
-_DETECTOR_PARAMS = {"foveacl": FoveaParams, "cmo": CmoParams}
-
-
-def _check_detector(name: str) -> type:
-    if name not in _DETECTOR_PARAMS:
-        raise InputValueError(f"detector: expected one of {', '.join(DETECTORS)}, got {name!r}")
-    return _DETECTOR_PARAMS[name]
-
-
-def detector_defaults(name: str) -> dict[str, object]:
-    """Every tunable parameter of detector ``name`` (detector and tracker) with its default.
-
-    Raises
-    ------
-    ValueError
-        An unknown detector.
-    """
-    params = dataclasses.asdict(_check_detector(name)())
-    params.update(dataclasses.asdict(TrackerParams()))
-    return params
-
-
-def split_params(
-    name: str, params: Mapping[str, object] | None
-) -> tuple[FoveaParams | CmoParams, TrackerParams]:
-    """The detector's and the tracker's parameter objects from one flat mapping.
-
-    Raises
-    ------
-    ValueError
-        A name that is no parameter of this detector or the tracker, or a value of the wrong
-        type.
-    """
-    detector_class = _check_detector(name)
-    params = dict(params or {})
-    known = detector_defaults(name)
-    unknown = sorted(set(params) - set(known))
-    if unknown:
-        raise InputValueError(
-            f"parameter {unknown[0]!r} does not exist for detector {name!r}; known: "
-            f"{', '.join(sorted(known))}"
-        )
-    for key, value in params.items():
-        default = known[key]
-        if isinstance(default, bool) != isinstance(value, bool) or not isinstance(
-            value, (type(default), int) if isinstance(default, float) else type(default)
-        ):
-            raise InputValueError(
-                f"parameter {key!r}: expected {type(default).__name__}, like its default "
-                f"{default!r}, got {value!r}"
-            )
-        if isinstance(value, float) and not np.isfinite(value):
-            raise InputValueError(f"parameter {key!r}: expected a finite number, got {value!r}")
-    tracker_names = {f.name for f in dataclasses.fields(TrackerParams)}
-    detector_values = {k: v for k, v in params.items() if k not in tracker_names}
-    tracker_values = {k: v for k, v in params.items() if k in tracker_names}
-    return detector_class(**detector_values), TrackerParams(**tracker_values)
-
-
-def load_params(path: str | Path) -> dict[str, object]:
-    """A parameter file: a TOML table of ``name = value`` (checked when a pipeline uses it).
-
-    Raises
-    ------
-    ValueError
-        The file is missing, is not TOML, or holds a table instead of a value.
-    """
-    params, _lines = read_toml(path)
-    tables = [key for key, value in params.items() if isinstance(value, dict)]
-    if tables:
-        raise InputValueError(
-            f"{path}: a parameter file holds name = value lines only, found table [{tables[0]}]"
-        )
-    return params
+from foveacl.track.tracking import Tracker, TrackReport
 
 
 @dataclass
@@ -126,7 +48,7 @@ class Pipeline:
     width, height : int
         Frame size.
     detector : str
-        One of :data:`DETECTORS`.
+        One of :data:`foveacl.parameters.DETECTORS`.
     params : mapping, optional
         Flat parameters (see the module docstring); unnamed ones keep their defaults.
     device : str, optional
@@ -284,3 +206,36 @@ def detect_sequence(
         detections=detections,
         tracks=reports,
     )
+
+
+def run_on_sequence(
+    images: Path,
+    *,
+    detector: str,
+    params: Mapping[str, object],
+    device: str | None,
+    fps: float,
+) -> tuple[np.ndarray, int, float]:
+    """:func:`detect_sequence` over an image folder, as the evaluation's jobs run it.
+
+    A module-level function, so that the evaluation's worker processes and Dask workers receive
+    it by reference (see :class:`foveacl.evaluation.jobs.DetectorRunner`).
+
+    Parameters
+    ----------
+    images : Path
+        The sequence's image folder.
+    detector, params, device, fps
+        See :func:`detect_sequence`.
+
+    Returns
+    -------
+    rows : numpy.ndarray
+        ``(N, 10)`` MOTChallenge result rows (see the module docstring).
+    skipped : int
+        Frames that could not be used.
+    seconds : float
+        The detector's wall seconds (decoding excluded).
+    """
+    result = detect_sequence(images, detector=detector, params=params, device=device, fps=fps)
+    return result.rows, len(result.skipped), result.seconds

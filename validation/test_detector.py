@@ -7,14 +7,8 @@ import pytest
 from foveacl.detect.cmo import CmoDetector, CmoParams
 from foveacl.detect.fovea import FoveaDetector, FoveaParams
 from foveacl.frontend.rig import CameraRig
-from foveacl.pipeline import (
-    DETECTORS,
-    Pipeline,
-    detect_sequence,
-    detector_defaults,
-    load_params,
-    split_params,
-)
+from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_params
+from foveacl.pipeline import Pipeline, detect_sequence
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 

@@ -1,22 +1,37 @@
 """``foveacl evaluate`` end to end: result folders, sweeps with the CMO detector, failing jobs,
-local worker processes against a Dask ``LocalCluster``, and the report files."""
+local worker processes against a Dask ``LocalCluster``, and the report files; and the evaluation's
+layering: no import cycle, no OpenCL (the detector comes in as a runner)."""
 
 from __future__ import annotations
 
 import csv
+import graphlib
+import json
 import math
+import subprocess
+import sys
 
 import cv2
 import distributed
+import grimp
 import pytest
 from foveacl.cli import main
+from foveacl.errors import InputValueError
 from foveacl.evaluation.evaluation import evaluate
 from foveacl.evaluation.groundtruth import discover
+from foveacl.pipeline import run_on_sequence
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 
 SWEEP = 'detector = "cmo"\n[params]\nmax_coast = 5\n[grid]\nthreshold = [12.0, 40.0]\n'
 PLOTS = ("detection_rate_vs_range.png", "first_detection_range.png", "tradeoff.png")
+OPENCL = (
+    "pyopencl", "foveacl.runtime", "foveacl.ops", "foveacl.scheduler", "foveacl.pipeline",
+    "foveacl.frontend.preprocess",
+)  # fmt: skip
+"""Modules (and packages) of the OpenCL side that the evaluation must not import."""
+ENTRY_MODULES = ("foveacl.evaluation.evaluation", "foveacl.evaluation.report",
+                 "foveacl.evaluation.jobs")  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -128,15 +143,16 @@ def comparable(report):
 def test_local_workers_and_a_dask_cluster_give_the_same_sweep(sequences, tmp_path):
     sweep = tmp_path / "s.toml"
     sweep.write_text(SWEEP)
-    local = evaluate(sequences, sweep_file=sweep, workers=2, overlays=False)
+    local = evaluate(sequences, sweep_file=sweep, workers=2, overlays=False, runner=run_on_sequence)
     assert not local.failures and len(local.sets) == 2
     assert local.sets[0].total["detected"] == 2  # both intruders tracked at 12 grey levels
     with distributed.LocalCluster(
         n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None
     ) as cluster:
         remote = evaluate(
-            sequences, sweep_file=sweep, scheduler=cluster.scheduler_address, overlays=False
-        )
+            sequences, sweep_file=sweep, scheduler=cluster.scheduler_address, overlays=False,
+            runner=run_on_sequence,
+        )  # fmt: skip
     assert comparable(remote) == comparable(local)
 
 
@@ -154,3 +170,41 @@ def test_a_baseline_runs_beside_the_sweep(sequences, tmp_path, capsys):
     params = (out / "baseline-foveacl" / "params.json").read_text()
     assert '"max_ring_std": 7.5' in params and '"threshold"' not in params
     assert "Evaluation of cmo beside baseline-foveacl" in (out / "summary.md").read_text()
+
+
+def test_running_a_detector_needs_a_runner(sequences, tmp_path):
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(SWEEP)
+    with pytest.raises(InputValueError, match=r"pass runner=foveacl\.pipeline\.run_on_sequence"):
+        evaluate(sequences, sweep_file=sweep, workers=1)
+
+
+def test_importing_the_evaluation_loads_no_opencl():
+    script = f"import json, sys, {', '.join(ENTRY_MODULES)}\nprint(json.dumps(list(sys.modules)))"
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    loaded = json.loads(done.stdout)
+    assert [m for m in loaded if any(m == o or m.startswith(f"{o}.") for o in OPENCL)] == []
+
+
+@pytest.fixture(scope="module")
+def import_graph():
+    """Every import statement of foveacl (function-level ones too), external packages as nodes."""
+    return grimp.build_graph("foveacl", include_external_packages=True, cache_dir=None)
+
+
+def test_no_chain_of_imports_leads_from_the_evaluation_to_opencl(import_graph):
+    chains = {
+        target: import_graph.find_shortest_chains(importer="foveacl.evaluation", imported=target)
+        for target in OPENCL
+    }
+    assert {target: found for target, found in chains.items() if found} == {}
+
+
+def test_the_evaluation_modules_import_one_another_without_a_cycle(import_graph):
+    modules = import_graph.find_descendants("foveacl.evaluation")
+    imports = {m: import_graph.find_modules_directly_imported_by(m) & modules for m in modules}
+    try:
+        graphlib.TopologicalSorter(imports).prepare()
+    except graphlib.CycleError as cycle:
+        pytest.fail(f"import cycle: {' -> '.join(cycle.args[1])}")

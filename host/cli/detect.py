@@ -22,16 +22,8 @@ from foveacl.frontend.rig import CameraRig
 from foveacl.io.files import write_atomically
 from foveacl.io.frames import FrameSource, open_frames
 from foveacl.io.overlay import OverlayWriter, contact_sheet, crop, draw
-from foveacl.pipeline import (
-    DETECTORS,
-    FrameResult,
-    SequenceResult,
-    detect_sequence,
-    detector_defaults,
-    load_params,
-    split_params,
-    track_rows,
-)
+from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_params
+from foveacl.pipeline import FrameResult, SequenceResult, detect_sequence, track_rows
 from foveacl.track.tracking import TrackReport
 from tqdm import tqdm
 

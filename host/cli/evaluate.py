@@ -24,17 +24,23 @@ def _metres(text: str) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Evaluate and write the report folder; returns the exit status (1: a job failed)."""
+    """Evaluate and write the report folder; returns the exit status (1: a job failed).
+
+    The composition root of the evaluation: it hands the pipeline's runner
+    (:func:`foveacl.pipeline.run_on_sequence`) to :func:`~foveacl.evaluation.evaluation.evaluate`,
+    which imports no detector itself.
+    """
     from foveacl.evaluation.evaluation import evaluate
     from foveacl.evaluation.metrics import Rule
     from foveacl.evaluation.report import markdown_table, write_reports
+    from foveacl.pipeline import run_on_sequence
 
     rule = Rule(range_bin=args.range_bin, confirm_frames=args.confirm)
     report = evaluate(
         args.sequences, results=args.results, detector=args.detector, params_file=args.params,
         sweep_file=args.sweep, device=args.device, workers=args.workers,
         scheduler=args.scheduler, rule=rule, overlays=not args.no_overlays,
-        baseline=args.baseline,
+        baseline=args.baseline, runner=run_on_sequence,
     )  # fmt: skip
     written = write_reports(report, args.out, rule.range_bin)
     print(markdown_table(report.summary), end="")

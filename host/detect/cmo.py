@@ -14,37 +14,15 @@ comparison isolates the detectors.  The whole filter runs in OpenCV on the host 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 import cv2
 import numpy as np
 from foveacl.detect.detection import Detection
+from foveacl.detect.params import CmoParams
 from foveacl.errors import InputValueError
-from foveacl.frontend.preprocess import check_frame
+from foveacl.frontend.frame import check_frame
 
 STAGES = ("cmo",)
-
-
-@dataclass(frozen=True)
-class CmoParams:
-    """The baseline's parameters.
-
-    Attributes
-    ----------
-    length : int
-        Length of the line structuring elements, pixels (odd, at least 3).
-    threshold : float
-        CMO response that makes a pixel part of an object, gray levels.
-    max_area : int
-        Largest object, pixels.
-    max_detections : int
-        Detections per frame, strongest first.
-    """
-
-    length: int = 5
-    threshold: float = 20.0
-    max_area: int = 400
-    max_detections: int = 20
 
 
 class CmoDetector:

@@ -21,12 +21,13 @@ object,
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import cv2
 import numpy as np
 from foveacl.detect.cloud_edge import ring_probe
 from foveacl.detect.detection import Detection
+from foveacl.detect.params import FoveaParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.preprocess import Preprocessor
 from foveacl.isa import Instruction, load_program
@@ -35,60 +36,6 @@ from foveacl.scheduler import MODES, SoftCore
 
 STAGES = ("preprocess", "fovea_program", "labelling", "cloud_edge")
 """Stages whose seconds :class:`FoveaDetector` accumulates, in the order they run."""
-
-
-@dataclass(frozen=True)
-class FoveaParams:
-    """The detector's parameters (all tunable by name in parameter files and sweeps).
-
-    Attributes
-    ----------
-    a, g : float
-        Preprocessor: edge-density weight and initial global constant.
-    band_low, band_high : int
-        Target band of candidate locations for the global adaptation.
-    max_foveas : int
-        Foveas per frame.
-    program : str
-        Fovea program: a file or a built-in name.
-    mode : str
-        Soft-core mode: ``fused``, ``batched`` or ``step``.
-    contrast : float
-        Level of the program's residue thresholds, gray levels.
-    min_contrast : float
-        Smallest |contrast| of a detection, gray levels.
-    max_area : int
-        Largest object, pixels.
-    max_length : int
-        Longest side of an object's box, pixels.
-    ring_radius, ring_margin : float
-        The cloud-edge circle: at least ``ring_radius`` pixels, else half the object's longer
-        side plus ``ring_margin``.
-    max_ring_std : float
-        Ring standard deviation above which an object is a cloud edge, gray levels.
-    merge_gap : float
-        Objects closer than this, pixels, are one detection (see :func:`_merge`).
-    min_snr : float
-        Smallest ratio of |contrast| to the ring's standard deviation: a faint object on a
-        textured background is texture.
-    """
-
-    a: float = 2.0
-    g: float = 150.0
-    band_low: int = 8
-    band_high: int = 44
-    max_foveas: int = 45
-    program: str = "detect"
-    mode: str = "fused"
-    contrast: float = 10.0
-    min_contrast: float = 8.0
-    max_area: int = 400
-    max_length: int = 48
-    ring_radius: float = 6.0
-    ring_margin: float = 3.0
-    max_ring_std: float = 8.0
-    min_snr: float = 6.0
-    merge_gap: float = 4.0
 
 
 class FoveaDetector:
@@ -140,7 +87,7 @@ class FoveaDetector:
         Raises
         ------
         ValueError
-            A frame of the wrong size or type (see :func:`foveacl.frontend.preprocess.check_frame`).
+            A frame of the wrong size or type (see :func:`foveacl.frontend.frame.check_frame`).
         """
         clock = time.perf_counter()
         candidates = self.preprocessor.run(frame)

@@ -13,13 +13,21 @@ Modules, one job each:
   bins, false alarms;
 - :mod:`~foveacl.evaluation.aot`: the AOT challenge's EDR, HFAR, AFDR and FPPI;
 - :mod:`~foveacl.evaluation.sweep`: parameter files and sweep files;
-- :mod:`~foveacl.evaluation.jobs`: the jobs and where they run;
+- :mod:`~foveacl.evaluation.outcome`: what a job returns, shared by the jobs, tables and report;
+- :mod:`~foveacl.evaluation.jobs`: the jobs, where they run, and the
+  :class:`~foveacl.evaluation.jobs.DetectorRunner` they take to run a detector;
 - :mod:`~foveacl.evaluation.tables`: per-set tables and the summary;
 - :mod:`~foveacl.evaluation.plots`, :mod:`~foveacl.evaluation.report`: PNG plots, the report folder;
 - :mod:`~foveacl.evaluation.evaluation`: all of it in one call, :func:`evaluate`;
 - :mod:`~foveacl.cli.evaluate`: the ``foveacl evaluate`` sub-command.
 
-In Python: :func:`foveacl.evaluation.evaluation.evaluate`, then
+In Python: :func:`foveacl.evaluation.evaluation.evaluate` (with
+``runner=foveacl.pipeline.run_on_sequence`` to run a detector), then
 :func:`foveacl.evaluation.report.write_reports`.  The package itself imports nothing, so that
 ``foveacl``'s other sub-commands start fast.
+
+Layering: the modules import one another without a cycle, and none of them imports OpenCL
+(pyopencl, :mod:`foveacl.runtime`, :mod:`foveacl.ops`, :mod:`foveacl.pipeline`...), not even
+inside a function: the detector comes in as the runner that the caller (``foveacl evaluate``, the
+composition root) passes.  ``validation/test_evaluation_runs.py`` checks both.
 """

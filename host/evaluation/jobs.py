@@ -1,8 +1,10 @@
 """Jobs, one per sequence x parameter set, run in local worker processes or on a Dask cluster.
 
 A job runs the detector on one sequence with one parameter set (or takes a result file's rows),
-evaluates the rows and draws the sequence's overlay; it returns plain picklable data, and a job
-that raises returns its error message instead, so the other jobs finish.
+evaluates the rows and draws the sequence's overlay; it returns plain picklable data (an
+:class:`~foveacl.evaluation.outcome.Outcome`), and a job that raises returns its error message
+instead, so the other jobs finish.  The detector comes in from outside, as a
+:class:`DetectorRunner` the jobs carry: this package imports no detector and no OpenCL.
 
 Where the jobs run:
 
@@ -22,22 +24,69 @@ import multiprocessing
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 from foveacl.errors import InputValueError, error_kind
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.metrics import Rule, SequenceEvaluation, evaluate_sequence
+from foveacl.evaluation.outcome import Outcome
+from foveacl.evaluation.plots import overlay_sheet
 from tqdm import tqdm
+
+
+class DetectorRunner(Protocol):
+    """What the jobs need of a detector: run it over one sequence's images.
+
+    The evaluation imports no detector (and so no OpenCL); whoever calls
+    :func:`~foveacl.evaluation.evaluation.evaluate` passes one, ``foveacl evaluate`` passes
+    :func:`foveacl.pipeline.run_on_sequence`.  The jobs carry it to local worker processes and
+    Dask workers, so it must pickle by reference: a module-level function.
+
+    Parameters
+    ----------
+    images : Path
+        The sequence's image folder, frames in name order.
+    detector : str
+        The detector's name.
+    params : mapping
+        Its parameters (the ones set by files; its defaults fill in the rest).
+    device : str or None
+        The OpenCL device spec to open (None: the default device).
+    fps : float
+        The sequence's frame rate.
+
+    Returns
+    -------
+    rows : numpy.ndarray
+        ``(N, 10)`` MOTChallenge result rows ``frame, id, x, y, w, h, conf, -1, -1, -1``.
+    skipped : int
+        Frames the detector could not use.
+    seconds : float
+        The detector's own wall seconds (decoding excluded).
+    """
+
+    def __call__(
+        self,
+        images: Path,
+        *,
+        detector: str,
+        params: Mapping[str, object],
+        device: str | None,
+        fps: float,
+    ) -> tuple[np.ndarray, int, float]: ...
 
 
 @dataclass(frozen=True)
 class Job:
     """One sequence x parameter set.
 
-    ``detector`` None: evaluate the given ``rows`` (a result file's) instead of running one.
+    ``detector`` None: evaluate the given ``rows`` (a result file's) instead of running one;
+    otherwise ``runner`` runs it.
     """
 
     sequence: GroundTruth
@@ -48,45 +97,35 @@ class Job:
     device: str | None
     rule: Rule
     overlay: bool
+    runner: DetectorRunner | None = None
 
 
-@dataclass(frozen=True)
-class Outcome:
-    """What a job returns: its evaluation, or the error that stopped it.
+def _detect(job: Job) -> tuple[np.ndarray, int, float]:
+    """The job's rows, the frames its detector skipped and the detector's seconds."""
+    if job.detector is None:
+        return job.rows, 0, 0.0
+    if job.runner is None:
+        raise InputValueError(f"detector {job.detector!r}: the job has no runner to run it")
+    return job.runner(
+        job.sequence.images, detector=job.detector, params=job.params, device=job.device,
+        fps=job.sequence.fps,
+    )  # fmt: skip
 
-    ``seconds`` is the job's wall time, ``detector_seconds`` the detector's own (decoding
-    excluded; 0 for result files), ``skipped`` the frames the detector could not use.
-    """
 
-    set_name: str
-    sequence: str
-    evaluation: SequenceEvaluation | None
-    error: str | None
-    seconds: float
-    detector_seconds: float
-    skipped: int
-    overlay: bytes | None
+def _overlay(job: Job, rows: np.ndarray, evaluation: SequenceEvaluation) -> bytes | None:
+    """The sequence's contact sheet, when the job draws one and the sequence has images."""
+    if job.overlay and job.sequence.image_files:
+        return overlay_sheet(job.sequence, rows, evaluation)
+    return None
 
 
 def run_job(job: Job) -> Outcome:
     """Run one job; an exception becomes the outcome's ``error``."""
     started = time.perf_counter()
     try:
-        rows, skipped, detector_seconds = job.rows, 0, 0.0
-        if job.detector is not None:
-            from foveacl.pipeline import detect_sequence
-
-            result = detect_sequence(
-                job.sequence.images, detector=job.detector, params=job.params,
-                device=job.device, fps=job.sequence.fps,
-            )  # fmt: skip
-            rows, skipped, detector_seconds = result.rows, len(result.skipped), result.seconds
+        rows, skipped, detector_seconds = _detect(job)
         evaluation = evaluate_sequence(job.sequence, rows, job.rule)
-        overlay = None
-        if job.overlay and job.sequence.image_files:
-            from foveacl.evaluation.plots import overlay_sheet
-
-            overlay = overlay_sheet(job.sequence, rows, evaluation)
+        overlay = _overlay(job, rows, evaluation)
         error = None
     except Exception as failure:
         evaluation, overlay, skipped, detector_seconds = None, None, 0, 0.0

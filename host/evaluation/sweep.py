@@ -21,7 +21,7 @@ Every combination of the grid's values, in the file's order (the last key varyin
 one parameter set, named ``set1``, ``set2``, ... (zero-padded to a common width); without a grid
 there is one set, ``default``.  A set's parameters are the parameter file's, overridden by the
 sweep's ``[params]``, overridden by its grid values; the detector's defaults
-(``foveacl.pipeline.detector_defaults``) fill in the rest.  A ``[baseline]`` table (or
+(``foveacl.parameters.detector_defaults``) fill in the rest.  A ``[baseline]`` table (or
 ``--baseline NAME``) adds the set ``baseline-NAME``: that detector with its defaults and the
 table's parameters, nothing else, so that every table and plot shows the sweep beside it.  Every
 sequence x parameter set is one job.
@@ -43,6 +43,7 @@ from pathlib import Path
 
 from foveacl.errors import InputValueError
 from foveacl.io.tomlfile import read_toml
+from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_params
 
 SWEEP_KEYS = ("detector", "params", "grid", "baseline")
 
@@ -96,8 +97,6 @@ def _check(
 ) -> None:
     """Every name a parameter of ``detector`` and every value of its type (the pipeline's own
     check, one key at a time so that the error can name the key's line)."""
-    from foveacl.pipeline import detector_defaults, split_params
-
     path, lines, table = where
     known = detector_defaults(detector)
     for name, value in values.items():
@@ -141,28 +140,9 @@ def plan(
         Bad files, unknown names, values of the wrong type or a detector named twice
         differently; the message names the file and the line.
     """
-    from foveacl.pipeline import DETECTORS, detector_defaults, load_params
-
-    sweep, lines, path = {}, [], Path(sweep_file or "")
-    if sweep_file is not None:
-        sweep, lines = read_toml(path)
-        for key in sweep:
-            if key not in SWEEP_KEYS:
-                raise InputValueError(
-                    f"{path}:{_line(lines, None, key)}: unknown key {key!r}; a sweep has "
-                    f"detector = NAME, [params] and [grid]"
-                )
-    named = sweep.get("detector")
-    if named is not None:
-        line = f"{path}:{_line(lines, None, 'detector')}"
-        if detector is not None and named != detector:
-            raise InputValueError(f"{line}: detector {named!r} here, but --detector {detector!r}")
-        try:
-            detector_defaults(str(named))
-        except ValueError as error:
-            raise InputValueError(f"{line}: {error}") from None
-    detector = detector or named or DETECTORS[0]
-    detector_defaults(detector)
+    path = Path(sweep_file or "")
+    sweep, lines = _read_sweep(path) if sweep_file is not None else ({}, [])
+    detector = _choose_detector(detector, sweep.get("detector"), path, lines)
     params: dict[str, object] = {}
     if params_file is not None:
         params = load_params(params_file)
@@ -173,16 +153,7 @@ def plan(
             raise InputValueError(f"{path}:{_line(lines, None, table)}: expected a table [{table}]")
         _check((path, lines, table), detector, sweep.get(table, {}), grid=table == "grid")
     params.update(sweep.get("params", {}))
-    grid = sweep.get("grid", {})
-    if not grid:
-        sets = [ParameterSet("default", params, {})]
-    else:
-        combinations = list(itertools.product(*grid.values()))
-        width = len(str(len(combinations)))
-        sets = []
-        for number, combination in enumerate(combinations, start=1):
-            varied = dict(zip(grid, combination, strict=True))
-            sets.append(ParameterSet(f"set{number:0{width}d}", {**params, **varied}, varied))
+    sets = _grid_sets(params, sweep.get("grid", {}))
     table = _baseline(path, lines, sweep.get("baseline"), baseline)
     if table is not None:
         name, values = table
@@ -190,12 +161,51 @@ def plan(
     return Plan(detector, tuple(sets))
 
 
+def _read_sweep(path: Path) -> tuple[dict[str, object], list[str]]:
+    """A sweep file's tables and its lines; a key outside :data:`SWEEP_KEYS` is a ValueError."""
+    sweep, lines = read_toml(path)
+    for key in sweep:
+        if key not in SWEEP_KEYS:
+            raise InputValueError(
+                f"{path}:{_line(lines, None, key)}: unknown key {key!r}; a sweep has "
+                f"detector = NAME, [params] and [grid]"
+            )
+    return sweep, lines
+
+
+def _choose_detector(option: str | None, named: object, path: Path, lines: list[str]) -> str:
+    """The detector: ``--detector``, else the sweep's ``detector``, else the default; both given
+    must agree, and the one chosen must exist."""
+    if named is not None:
+        line = f"{path}:{_line(lines, None, 'detector')}"
+        if option is not None and named != option:
+            raise InputValueError(f"{line}: detector {named!r} here, but --detector {option!r}")
+        try:
+            detector_defaults(str(named))
+        except ValueError as error:
+            raise InputValueError(f"{line}: {error}") from None
+    detector = option or named or DETECTORS[0]
+    detector_defaults(detector)
+    return detector
+
+
+def _grid_sets(params: dict[str, object], grid: dict[str, list]) -> list[ParameterSet]:
+    """``default`` without a grid, else one set per combination of the grid's values."""
+    if not grid:
+        return [ParameterSet("default", params, {})]
+    combinations = list(itertools.product(*grid.values()))
+    width = len(str(len(combinations)))
+    sets = []
+    for number, combination in enumerate(combinations, start=1):
+        varied = dict(zip(grid, combination, strict=True))
+        sets.append(ParameterSet(f"set{number:0{width}d}", {**params, **varied}, varied))
+    return sets
+
+
 def _baseline(
     path: Path, lines: list[str], table: object, option: str | None
 ) -> tuple[str, dict[str, object]] | None:
     """The baseline's detector and parameters, from ``[baseline]`` or ``--baseline``."""
-    from foveacl.pipeline import detector_defaults
-
     if table is None:
         if option is not None:
             detector_defaults(option)

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import motmetrics as mm
 import numpy as np
 from foveacl.evaluation.aot import aot_metrics
-from foveacl.evaluation.jobs import Outcome
 from foveacl.evaluation.metrics import Encounter, SequenceEvaluation
+from foveacl.evaluation.outcome import Outcome
 from foveacl.evaluation.sweep import ParameterSet
 
 MOT_COLUMNS = {

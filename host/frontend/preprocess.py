@@ -6,9 +6,10 @@ threshold.  Frames of any size are accepted: the device copy has a row pitch and
 rounded up to 32 (so 32 x 32 tiles cover it), every kernel applies the replicate border of the
 real frame, and padding pixels are never candidates.
 
-Input rule: 2-D uint8 frames are used as they are; 3-channel uint8 frames (BGR, as OpenCV reads
-them) are converted with ``cv2.cvtColor(..., COLOR_BGR2GRAY)``; uint16 frames are scaled to 8 bits
-by ``(x + 128) // 257`` (round to nearest of x * 255 / 65535).  Anything else is a ``ValueError``.
+Input rule (:func:`foveacl.frontend.frame.check_frame`): 2-D uint8 frames are used as they are;
+3-channel uint8 frames (BGR, as OpenCV reads them) are converted with ``cv2.cvtColor(...,
+COLOR_BGR2GRAY)``; uint16 frames are scaled to 8 bits by ``(x + 128) // 257`` (round to nearest of
+x * 255 / 65535).  Anything else is a ``ValueError``.
 
 Frame after frame, :class:`Preprocessor` joins them: contrast, density threshold (or the
 adaptive threshold), tile counts, fovea placement (:mod:`foveacl.frontend.placement`), the fovea DMA
@@ -19,11 +20,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 import pyopencl as cl
-from foveacl.errors import InputTypeError, InputValueError
+from foveacl.errors import InputValueError
 from foveacl.frontend.adaptation import GlobalAdaptation
+from foveacl.frontend.frame import check_frame
 from foveacl.frontend.placement import Placement, place_foveas
 from foveacl.machine.dimensions import CENTRE_SURROUND, TILE, contrast_define
 from foveacl.runtime.batch import GrayBatch
@@ -32,33 +33,6 @@ from foveacl.runtime.launch import launch
 
 ADAPTIVE_BLOCKS = (3, 5, 7)
 """Neighbourhoods the FPGA preprocessor's adaptive threshold offers."""
-
-
-def check_frame(frame: object) -> np.ndarray:
-    """A camera frame as C-contiguous uint8 (H, W), by the module's input rule.
-
-    Raises
-    ------
-    ValueError
-        Not a numpy array, an empty frame, or a shape or dtype the rule does not cover.
-    """
-    if not isinstance(frame, np.ndarray):
-        raise InputTypeError(f"frame: expected a numpy array, got {type(frame).__name__}")
-    if frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8:
-        frame = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
-    if frame.ndim != 2:
-        raise InputValueError(
-            f"frame: expected a gray (H, W) or BGR (H, W, 3) frame, got shape {frame.shape}"
-        )
-    if frame.size == 0:
-        raise InputValueError(f"frame: empty frame of shape {frame.shape}")
-    if frame.dtype == np.uint16:
-        frame = ((frame.astype(np.uint32) + 128) // 257).astype(np.uint8)
-    if frame.dtype != np.uint8:
-        raise InputValueError(
-            f"frame: expected uint8 (or uint16, or BGR uint8) pixels, got {frame.dtype}"
-        )
-    return np.ascontiguousarray(frame)
 
 
 def check_contrast_kernel(kernel: np.ndarray) -> np.ndarray:

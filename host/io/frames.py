@@ -20,7 +20,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 from foveacl.errors import InputValueError
-from foveacl.frontend.preprocess import check_frame
+from foveacl.frontend.frame import check_frame
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm")
 DEFAULT_FOLDER_FPS = 20.0
