@@ -14,14 +14,14 @@ import pytest
 from foveacl.frontend.placement import place_foveas
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.machine.dimensions import CENTRE_SURROUND
-from foveacl.profiling.samples import cloudy_sequence
+from foveacl.profiling.samples import drifting_cumulus_frames
 
 FRAMES = {"1920x1080": (1920, 1080), "4650x1280": (4650, 1280)}
 ROUNDS = 7
 
 
 def frame_of(width: int, height: int) -> np.ndarray:
-    frames, _ = cloudy_sequence(1, width, height, seed=1)
+    frames, _ = drifting_cumulus_frames(1, width, height, seed=1)
     return frames[0]
 
 

@@ -14,7 +14,15 @@ from __future__ import annotations
 
 import importlib
 
-from foveacl.errors import FoveaclError, KernelBuildError, NoOpenCLPlatformError
+from foveacl.errors import (
+    DeviceError,
+    FoveaclError,
+    InputTypeError,
+    InputValueError,
+    KernelBuildError,
+    NonTerminatingProgramError,
+    NoOpenCLPlatformError,
+)
 
 _LAZY = {
     "BinaryBatch": "foveacl.runtime.batch",
@@ -32,11 +40,15 @@ _LAZY_MODULES = {"binary": "foveacl.ops.binary", "gray": "foveacl.ops.gray"}
 __all__ = [
     "BinaryBatch",
     "DeviceContext",
+    "DeviceError",
     "Flags",
     "FoveaclError",
     "GrayBatch",
+    "InputTypeError",
+    "InputValueError",
     "KernelBuildError",
     "NoOpenCLPlatformError",
+    "NonTerminatingProgramError",
     "binary",
     "default_device",
     "gray",

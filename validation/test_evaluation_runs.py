@@ -1,11 +1,11 @@
 """``foveacl evaluate`` end to end: result folders, sweeps with the CMO detector, failing jobs,
 local worker processes against a Dask ``LocalCluster``, and the report files; and the evaluation's
-layering: no import cycle, no OpenCL (the detector comes in as a runner)."""
+layering: no OpenCL loaded (the detector comes in as a runner; .importlinter states the
+static contract, validation/test_lint.py checks it)."""
 
 from __future__ import annotations
 
 import csv
-import graphlib
 import json
 import math
 import subprocess
@@ -13,7 +13,6 @@ import sys
 
 import cv2
 import distributed
-import grimp
 import pytest
 
 from foveacl.cli import main
@@ -186,26 +185,3 @@ def test_importing_the_evaluation_loads_no_opencl():
     assert done.returncode == 0, done.stderr
     loaded = json.loads(done.stdout)
     assert [m for m in loaded if any(m == o or m.startswith(f"{o}.") for o in OPENCL)] == []
-
-
-@pytest.fixture(scope="module")
-def import_graph():
-    """Every import statement of foveacl (function-level ones too), external packages as nodes."""
-    return grimp.build_graph("foveacl", include_external_packages=True, cache_dir=None)
-
-
-def test_no_chain_of_imports_leads_from_the_evaluation_to_opencl(import_graph):
-    chains = {
-        target: import_graph.find_shortest_chains(importer="foveacl.evaluation", imported=target)
-        for target in OPENCL
-    }
-    assert {target: found for target, found in chains.items() if found} == {}
-
-
-def test_the_evaluation_modules_import_one_another_without_a_cycle(import_graph):
-    modules = import_graph.find_descendants("foveacl.evaluation")
-    imports = {m: import_graph.find_modules_directly_imported_by(m) & modules for m in modules}
-    try:
-        graphlib.TopologicalSorter(imports).prepare()
-    except graphlib.CycleError as cycle:
-        pytest.fail(f"import cycle: {' -> '.join(cycle.args[1])}")

@@ -9,7 +9,7 @@ import pytest
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.placement import TILE, place_foveas
 from foveacl.frontend.preprocessor import Preprocessor
-from foveacl.profiling.samples import cloudy_sequence
+from foveacl.profiling.samples import drifting_cumulus_frames
 from validation.test_preprocess import sky_frame
 
 
@@ -63,7 +63,7 @@ def test_adaptation_law_brackets_the_band():
 
 
 def test_candidate_count_enters_the_band_within_5_frames_and_stays():
-    frames, _intruder = cloudy_sequence(25, seed=4)
+    frames, _intruder = drifting_cumulus_frames(25, seed=4)
     preprocessor = Preprocessor(640, 480, g=150.0)  # far too low: hundreds of candidates
     counts = [preprocessor.run(frame).locations for frame in frames]
     assert counts[0] > 10
@@ -73,7 +73,7 @@ def test_candidate_count_enters_the_band_within_5_frames_and_stays():
 
 
 def test_the_intruder_is_inside_a_fovea_every_frame_once_adapted():
-    frames, intruder = cloudy_sequence(12, seed=2)
+    frames, intruder = drifting_cumulus_frames(12, seed=2)
     preprocessor = Preprocessor(640, 480)
     found = [preprocessor.run(frame) for frame in frames]
     for candidates, (x, y) in list(zip(found, intruder, strict=True))[5:]:

@@ -104,6 +104,9 @@ class ProcessingElement:
     scratch : str
         The kernel file's macro that declares the ``__local`` memories its body uses (the fused
         interpreter declares them too), ``""`` for none.
+    api : str
+        How the op API calls it, where not ``mnemonic`` (``binary.erode(cross)`` for
+        ``binary.erode_cross``): the name of its row in the op table.
     """
 
     unit: str
@@ -117,11 +120,17 @@ class ProcessingElement:
     exact: bool = True
     iterative: bool = False
     scratch: str = ""
+    api: str = ""
 
     @property
     def mnemonic(self) -> str:
         """``unit.name``, as programs write it."""
         return f"{self.unit}.{self.name}"
+
+    @property
+    def api_name(self) -> str:
+        """How the op API calls the PE (its op-table name)."""
+        return self.api or self.mnemonic
 
     @property
     def kernel(self) -> str:
@@ -236,29 +245,32 @@ REGISTRY = Registry(
               reference=reference.fovea_edge, exact=False),
         _gray("threshold", 3, "g", "b", "threshold.cl", immediate=Immediate("level"),
               reference=reference.fovea_threshold),
-        _gray("threshold_map", 4, "gg", "b", "threshold.cl", reference=reference.fovea_threshold),
+        _gray("threshold_map", 4, "gg", "b", "threshold.cl", reference=reference.fovea_threshold,
+              api="gray.threshold(map)"),
         _gray("add", 5, "gg", "g", "arithmetic.cl", reference=reference.fovea_add),
         _gray("sub", 6, "gg", "g", "arithmetic.cl", reference=reference.fovea_sub),
         _gray("mul", 7, "gg", "g", "arithmetic.cl", reference=reference.fovea_mul),
         _gray("abs", 8, "g", "g", "arithmetic.cl", reference=reference.fovea_abs),
         _gray("add_imm", 9, "g", "g", "arithmetic.cl", immediate=Immediate("value"),
-              reference=reference.fovea_add_imm),
+              reference=reference.fovea_add_imm, api="gray.add(scalar)"),
         _gray("mul_imm", 10, "g", "g", "arithmetic.cl", immediate=Immediate("value"),
-              reference=reference.fovea_mul_imm),
+              reference=reference.fovea_mul_imm, api="gray.mul(scalar)"),
         _gray("sub_imm", 11, "g", "g", "arithmetic.cl", immediate=Immediate("value"),
-              reference=reference.fovea_sub_imm),
+              reference=reference.fovea_sub_imm, api="gray.sub(scalar)"),
         _binary("erode", 0, "b", "erode.cl", reference=reference.fovea_erode),
-        _binary("erode_cross", 1, "b", "erode.cl", reference=reference.fovea_erode_cross),
+        _binary("erode_cross", 1, "b", "erode.cl", reference=reference.fovea_erode_cross,
+                api="binary.erode(cross)"),
         _binary("dilate", 2, "b", "dilate.cl", reference=reference.fovea_dilate),
-        _binary("dilate_cross", 3, "b", "dilate.cl", reference=reference.fovea_dilate_cross),
+        _binary("dilate_cross", 3, "b", "dilate.cl", reference=reference.fovea_dilate_cross,
+                api="binary.dilate(cross)"),
         _binary("remove_single_pixels", 4, "b", "remove_single_pixels.cl",
                 reference=reference.fovea_remove_single_pixels),
         _binary("reconstruct", 5, "bb", "reconstruct.cl", reference=reference.fovea_reconstruct,
                 iterative=True, scratch="BIN_RECONSTRUCT_SCRATCH"),
-        _binary("and", 6, "bb", "logic.cl", reference=reference.fovea_and),
-        _binary("or", 7, "bb", "logic.cl", reference=reference.fovea_or),
-        _binary("xor", 8, "bb", "logic.cl", reference=reference.fovea_xor),
-        _binary("not", 9, "b", "logic.cl", reference=reference.fovea_not),
+        _binary("and", 6, "bb", "logic.cl", reference=reference.fovea_and, api="binary.logic_and"),
+        _binary("or", 7, "bb", "logic.cl", reference=reference.fovea_or, api="binary.logic_or"),
+        _binary("xor", 8, "bb", "logic.cl", reference=reference.fovea_xor, api="binary.logic_xor"),
+        _binary("not", 9, "b", "logic.cl", reference=reference.fovea_not, api="binary.logic_not"),
         ProcessingElement("control", "skip_black", 0, "b", ""),
     ]
 )  # fmt: skip

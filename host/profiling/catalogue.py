@@ -1,7 +1,9 @@
-"""The op catalogue: every fovea processor op with its reference, its FPGA cost and a way to run it.
+"""The op catalogue: every processing element with its reference, its FPGA cost and a way to run it.
 
-One :class:`OpSpec` per row of ``foveacl ops``; the benchmarks iterate over the same list, so a new
-op added here is measured and checked everywhere.
+One :class:`OpSpec` per row of ``foveacl ops``, derived from the op registry
+(:mod:`foveacl.ops.registry`): a PE with an immediate gets one row per sample immediate (the four
+edge orientations, say).  The benchmarks iterate over the same list, so a PE added to the registry
+is checked and measured everywhere.
 """
 
 from __future__ import annotations
@@ -9,13 +11,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
-from skimage.morphology import reconstruction
 
 from foveacl.machine.cycle_model import FpgaModel
-from foveacl.machine.dimensions import EDGE_MASKS, EDGE_ORIENTATIONS, LAPLACIAN
-from foveacl.ops import binary, gray, reference
+from foveacl.machine.dimensions import EDGE_ORIENTATIONS
+from foveacl.ops import reference
+from foveacl.ops.execute import apply
+from foveacl.ops.registry import REGISTRY, ProcessingElement, Registry
 from foveacl.profiling.samples import SampleFoveas
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext
@@ -54,9 +56,10 @@ class OpSpec:
     Attributes
     ----------
     name : str
-        As called from Python, e.g. ``"gray.edge(45)"``.
+        How the op API calls the PE (:attr:`~foveacl.ops.registry.ProcessingElement.api_name`),
+        with the sample immediate when the PE has several, e.g. ``"gray.edge(45)"``.
     unit : str
-        The FPGA unit that executes it: ``"gray"``, ``"binary"`` or ``"dma"``.
+        The FPGA unit that executes it: ``"gray"`` or ``"binary"``.
     run : callable
         Runs the op on :class:`DeviceSamples` into their target batch and returns that batch.
     reference : callable
@@ -97,189 +100,87 @@ def matches(result: np.ndarray, expected: np.ndarray, exact: bool) -> tuple[bool
     return error <= FLOAT_TOLERANCE * scale, error
 
 
-def _gray_op(model: FpgaModel, _samples: SampleFoveas) -> float:
-    return model.gray_op_seconds
+SAMPLE_IMMEDIATES: dict[str, tuple[float, ...]] = {
+    "gray.diffusion": (0.25,),
+    "gray.edge": tuple(float(o) for o in EDGE_ORIENTATIONS),
+    "gray.threshold": (180.0,),
+    "gray.add_imm": (3.5,),
+    "gray.sub_imm": (3.5,),
+    "gray.mul_imm": (0.5,),
+}
+"""The immediates each PE is checked and timed with (a PE missing here and taking one gets 1.0)."""
+
+SAMPLE_OPERANDS: dict[str, tuple[str, ...]] = {"binary.reconstruct": ("marker", "binary")}
+"""Which sample batches feed a PE's sources, where not the first and second of their kind."""
+
+_OPERANDS_OF_KIND = {"g": ("gray", "gray_other"), "b": ("binary", "binary_other")}
 
 
-def _binary_op(model: FpgaModel, _samples: SampleFoveas) -> float:
-    return model.binary_op_seconds
+def _operand_names(element: ProcessingElement) -> tuple[str, ...]:
+    """The :class:`SampleFoveas` fields of the PE's sources."""
+    if element.mnemonic in SAMPLE_OPERANDS:
+        return SAMPLE_OPERANDS[element.mnemonic]
+    used: dict[str, int] = {}
+    names = []
+    for kind in element.sources:
+        names.append(_OPERANDS_OF_KIND[kind][used.get(kind, 0)])
+        used[kind] = used.get(kind, 0) + 1
+    return tuple(names)
 
 
-def _reconstruct_fpga(model: FpgaModel, samples: SampleFoveas) -> float:
-    steps = reference.reconstruction_iterations(samples.marker, samples.binary)
-    return float(steps.mean()) * model.binary_op_seconds
+def _with_immediate(
+    function: Callable[..., np.ndarray], element: ProcessingElement, immediate: float
+) -> Callable[..., np.ndarray]:
+    """The reference of one fovea with the immediate bound, if the PE takes one."""
+    if element.immediate is None:
+        return function
+    return lambda *foveas: function(*foveas, immediate)
 
 
-def _one(function: Callable[..., object], *arrays: np.ndarray) -> Callable[[], object]:
-    first = [a[0] if isinstance(a, np.ndarray) else a for a in arrays]
-    return lambda: function(*first)
+def _fpga_seconds(element: ProcessingElement) -> Callable[[FpgaModel, SampleFoveas], float]:
+    if not element.iterative:
+        return lambda model, _samples: model.op_seconds(element.unit)
+
+    def passes(model: FpgaModel, samples: SampleFoveas) -> float:
+        steps = reference.reconstruction_iterations(samples.marker, samples.binary)
+        return float(steps.mean()) * model.op_seconds(element.unit)
+
+    return passes
 
 
-def _u8(x: np.ndarray) -> np.ndarray:
-    return x.view(np.uint8)
+def spec_of(element: ProcessingElement, immediate: float, name: str) -> OpSpec:
+    """The catalogue row of one PE with one sample immediate."""
+    names = _operand_names(element)
+    target = "gray_out" if element.target == "g" else "binary_out"
+    one = _with_immediate(element.reference, element, immediate)
+
+    def run(d: DeviceSamples) -> GrayBatch | BinaryBatch:
+        operands = {field: getattr(d, field) for field in names}
+        return apply(element, operands, immediate, out=getattr(d, target))
+
+    def whole(s: SampleFoveas) -> np.ndarray:
+        return reference.per_fovea(one, *(getattr(s, field) for field in names))
+
+    def one_call(s: SampleFoveas) -> Callable[[], object]:
+        first = [getattr(s, field)[0] for field in names]
+        return lambda: one(*first)
+
+    return OpSpec(name, element.unit, run, whole, one_call, element.exact, _fpga_seconds(element))
 
 
-def _edge_spec(orientation: int) -> OpSpec:
-    mask = EDGE_MASKS[orientation]
-    return OpSpec(
-        f"gray.edge({orientation})",
-        "gray",
-        lambda d: gray.edge(d.gray, orientation, out=d.gray_out),
-        lambda s: reference.edge(s.gray, orientation),
-        lambda s: _one(
-            lambda f: cv2.filter2D(f, -1, mask, borderType=cv2.BORDER_REPLICATE), s.gray
-        ),
-        False,
-        _gray_op,
-    )
+def catalogue(registry: Registry = REGISTRY) -> list[OpSpec]:
+    """One row per PE of ``registry`` and sample immediate, in registry order."""
+    rows = []
+    for element in registry.kernels():
+        immediates = SAMPLE_IMMEDIATES.get(
+            element.mnemonic, (1.0,) if element.immediate else (0.0,)
+        )
+        for immediate in immediates:
+            several = len(immediates) > 1
+            name = f"{element.api_name}({immediate:g})" if several else element.api_name
+            rows.append(spec_of(element, immediate, name))
+    return rows
 
 
-def _binary_spec(
-    name: str,
-    run: Callable[[DeviceSamples], BinaryBatch],
-    ref: Callable[[SampleFoveas], np.ndarray],
-    call: Callable[[SampleFoveas], Callable[[], object]],
-    fpga: Callable[[FpgaModel, SampleFoveas], float] = _binary_op,
-) -> OpSpec:
-    return OpSpec(name, "binary", run, ref, call, True, fpga)
-
-
-OPS: list[OpSpec] = [
-    OpSpec(
-        "gray.local_average",
-        "gray",
-        lambda d: gray.local_average(d.gray, out=d.gray_out),
-        lambda s: reference.local_average(s.gray),
-        lambda s: _one(lambda f: cv2.blur(f, (3, 3), borderType=cv2.BORDER_REPLICATE), s.gray),
-        False,
-        _gray_op,
-    ),
-    OpSpec(
-        "gray.diffusion",
-        "gray",
-        lambda d: gray.diffusion(d.gray, out=d.gray_out),
-        lambda s: reference.diffusion(s.gray),
-        lambda s: _one(
-            lambda f: (
-                f
-                + np.float32(0.25) * cv2.filter2D(f, -1, LAPLACIAN, borderType=cv2.BORDER_REPLICATE)
-            ),
-            s.gray,
-        ),
-        False,
-        _gray_op,
-    ),
-    *[_edge_spec(o) for o in EDGE_ORIENTATIONS],
-    OpSpec(
-        "gray.threshold",
-        "gray",
-        lambda d: gray.threshold(d.gray, 180.0, out=d.binary_out),
-        lambda s: reference.threshold(s.gray, 180.0),
-        lambda s: _one(lambda f: cv2.compare(f, 180.0, cv2.CMP_GT), s.gray),
-        True,
-        _gray_op,
-    ),
-    OpSpec(
-        "gray.add",
-        "gray",
-        lambda d: gray.add(d.gray, d.gray_other, out=d.gray_out),
-        lambda s: s.gray + s.gray_other,
-        lambda s: _one(cv2.add, s.gray, s.gray_other),
-        True,
-        _gray_op,
-    ),
-    OpSpec(
-        "gray.sub",
-        "gray",
-        lambda d: gray.sub(d.gray, d.gray_other, out=d.gray_out),
-        lambda s: s.gray - s.gray_other,
-        lambda s: _one(cv2.subtract, s.gray, s.gray_other),
-        True,
-        _gray_op,
-    ),
-    OpSpec(
-        "gray.mul",
-        "gray",
-        lambda d: gray.mul(d.gray, d.gray_other, out=d.gray_out),
-        lambda s: s.gray * s.gray_other,
-        lambda s: _one(cv2.multiply, s.gray, s.gray_other),
-        True,
-        _gray_op,
-    ),
-    OpSpec(
-        "gray.abs",
-        "gray",
-        lambda d: gray.abs(d.gray, out=d.gray_out),
-        lambda s: np.abs(s.gray),
-        lambda s: _one(lambda f: cv2.absdiff(f, 0.0), s.gray),
-        True,
-        _gray_op,
-    ),
-    _binary_spec(
-        "binary.erode",
-        lambda d: binary.erode(d.binary, out=d.binary_out),
-        lambda s: reference.erode(s.binary),
-        lambda s: _one(lambda f: cv2.erode(f, reference.SQUARE), _u8(s.binary)),
-    ),
-    _binary_spec(
-        "binary.erode(cross)",
-        lambda d: binary.erode(d.binary, cross=True, out=d.binary_out),
-        lambda s: reference.erode(s.binary, cross=True),
-        lambda s: _one(lambda f: cv2.erode(f, reference.CROSS), _u8(s.binary)),
-    ),
-    _binary_spec(
-        "binary.dilate",
-        lambda d: binary.dilate(d.binary, out=d.binary_out),
-        lambda s: reference.dilate(s.binary),
-        lambda s: _one(lambda f: cv2.dilate(f, reference.SQUARE), _u8(s.binary)),
-    ),
-    _binary_spec(
-        "binary.dilate(cross)",
-        lambda d: binary.dilate(d.binary, cross=True, out=d.binary_out),
-        lambda s: reference.dilate(s.binary, cross=True),
-        lambda s: _one(lambda f: cv2.dilate(f, reference.CROSS), _u8(s.binary)),
-    ),
-    _binary_spec(
-        "binary.remove_single_pixels",
-        lambda d: binary.remove_single_pixels(d.binary, out=d.binary_out),
-        lambda s: reference.remove_single_pixels(s.binary),
-        lambda s: _one(
-            lambda f: f & (cv2.filter2D(f, -1, reference.RING, borderType=cv2.BORDER_CONSTANT) > 0),
-            _u8(s.binary),
-        ),
-    ),
-    _binary_spec(
-        "binary.reconstruct",
-        lambda d: binary.reconstruct(d.marker, d.binary, out=d.binary_out),
-        lambda s: reference.reconstruct(s.marker, s.binary),
-        lambda s: _one(
-            lambda seed, limit: reconstruction(seed & limit, limit), _u8(s.marker), _u8(s.binary)
-        ),
-        _reconstruct_fpga,
-    ),
-    _binary_spec(
-        "binary.logic_and",
-        lambda d: binary.logic_and(d.binary, d.binary_other, out=d.binary_out),
-        lambda s: s.binary & s.binary_other,
-        lambda s: _one(cv2.bitwise_and, _u8(s.binary), _u8(s.binary_other)),
-    ),
-    _binary_spec(
-        "binary.logic_or",
-        lambda d: binary.logic_or(d.binary, d.binary_other, out=d.binary_out),
-        lambda s: s.binary | s.binary_other,
-        lambda s: _one(cv2.bitwise_or, _u8(s.binary), _u8(s.binary_other)),
-    ),
-    _binary_spec(
-        "binary.logic_xor",
-        lambda d: binary.logic_xor(d.binary, d.binary_other, out=d.binary_out),
-        lambda s: s.binary ^ s.binary_other,
-        lambda s: _one(cv2.bitwise_xor, _u8(s.binary), _u8(s.binary_other)),
-    ),
-    _binary_spec(
-        "binary.logic_not",
-        lambda d: binary.logic_not(d.binary, out=d.binary_out),
-        lambda s: ~s.binary,
-        lambda s: _one(cv2.bitwise_not, _u8(s.binary)),
-    ),
-]
+OPS: list[OpSpec] = catalogue()
 """Every op, in the order of the ops table."""

@@ -90,13 +90,15 @@ def sample_foveas(count: int = 256, seed: int = 0) -> SampleFoveas:
     )
 
 
-def cloudy_sequence(
+def drifting_cumulus_frames(
     frames: int, width: int = 640, height: int = 480, seed: int = 0
 ) -> tuple[list[np.ndarray], list[tuple[int, int]]]:
-    """Frames of a drifting, hard-edged cumulus sky with one small dark intruder crossing it.
+    """Frames of a drifting, hard-edged cumulus sky with one small dark target crossing it.
 
-    A stand-in for the encounter simulator (issue 5): uint8 frames, and the intruder's centre
-    (x, y) in each.
+    Cheap, deterministic input for the preprocessor's tests and benchmarks (the global adaptation
+    over a few frames, the chain's speed); not a model of a real sky or an aircraft: that is the
+    encounter simulator's job (:mod:`foveacl.sim`).  Returns the uint8 frames and the target's
+    centre (x, y) in each.
     """
     rng = np.random.default_rng(seed)
     field_w = width + 4 * frames

@@ -170,16 +170,24 @@ def select_device(spec: str | None = None) -> cl.Device:
     if spec is None:
         spec = os.environ.get("PYOPENCL_CTX") or None
     platforms = _platforms()
-    if spec is None:
-        for platform in platforms:
-            if "portable computing language" in platform.name.lower():
-                cpus = [d for d in _devices(platform) if d.type & cl.device_type.CPU]
-                if cpus:
-                    return cpus[0]
-        for platform in platforms:
-            if _devices(platform):
-                return _devices(platform)[0]
-        raise NoOpenCLPlatformError(f"OpenCL platforms exist but none has a device; {INSTALL_HINT}")
+    return _default_device(platforms) if spec is None else _device_by_spec(platforms, spec)
+
+
+def _default_device(platforms: list[cl.Platform]) -> cl.Device:
+    """PoCL's CPU device, else the first device of any platform."""
+    for platform in platforms:
+        if "portable computing language" in platform.name.lower():
+            cpus = [d for d in _devices(platform) if d.type & cl.device_type.CPU]
+            if cpus:
+                return cpus[0]
+    for platform in platforms:
+        if _devices(platform):
+            return _devices(platform)[0]
+    raise NoOpenCLPlatformError(f"OpenCL platforms exist but none has a device; {INSTALL_HINT}")
+
+
+def _device_by_spec(platforms: list[cl.Platform], spec: str) -> cl.Device:
+    """The device of a ``PYOPENCL_CTX``-style spec (see :func:`select_device`)."""
     platform_answer, _, device_answer = spec.partition(":")
     if not device_answer and not platform_answer.isdigit():
         wanted = platform_answer.lower()

@@ -7,6 +7,7 @@ device-resident batch otherwise.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,42 +89,55 @@ def resolve(
         for name, value in (operands or {}).items():
             if isinstance(value, batch_type):
                 batches[name] = value
-                counts.append((name, value.count))
-            elif isinstance(value, (GrayBatch, BinaryBatch)):
-                kind = "gray" if batch_type is GrayBatch else "binary"
-                raise InputTypeError(
-                    f"{name}: expected a {kind} operand, got a {type(value).__name__}"
-                )
             else:
-                arrays[name] = check(name, value)
-                counts.append((name, len(arrays[name])))
+                arrays[name] = _checked_array(name, value, batch_type, check)
+            counts.append((name, len(batches[name]) if name in batches else len(arrays[name])))
             if squeeze is None:
                 squeeze = isinstance(value, np.ndarray) and value.ndim == 2
+    device = _operand_device(device, batches)
+    count = _common_count(counts)
+    for name, array in arrays.items():
+        batches[name] = _on_device(array, device)
+    in_argument_order = {name: batches[name] for name, _ in counts}
+    as_numpy = len(arrays) == len(counts)
+    return Operands(device, count, in_argument_order, as_numpy, bool(squeeze))
 
-    if batches:
-        batch_device = next(iter(batches.values())).device
-        if any(b.device.context != batch_device.context for b in batches.values()):
-            raise InputValueError("operands: the batches live on different devices")
-        if device is not None and device.context != batch_device.context:
-            raise InputValueError(
-                f"device: the batches live on {batch_device.name!r}, not on {device.name!r}"
-            )
-        device = device or batch_device
-    elif device is None:
-        device = default_device()
 
+def _checked_array(
+    name: str, value: object, batch_type: type, check: Callable[[str, object], np.ndarray]
+) -> np.ndarray:
+    """A numpy operand, checked; a batch of the other kind is a type error."""
+    if isinstance(value, (GrayBatch, BinaryBatch)):
+        kind = "gray" if batch_type is GrayBatch else "binary"
+        raise InputTypeError(f"{name}: expected a {kind} operand, got a {type(value).__name__}")
+    return check(name, value)
+
+
+def _operand_device(
+    device: DeviceContext | None, batches: dict[str, GrayBatch | BinaryBatch]
+) -> DeviceContext:
+    """Where the op runs: ``device``, else the batches' device, else the default device."""
+    if not batches:
+        return device or default_device()
+    batch_device = next(iter(batches.values())).device
+    if any(b.device.context != batch_device.context for b in batches.values()):
+        raise InputValueError("operands: the batches live on different devices")
+    if device is not None and device.context != batch_device.context:
+        raise InputValueError(
+            f"device: the batches live on {batch_device.name!r}, not on {device.name!r}"
+        )
+    return device or batch_device
+
+
+def _common_count(counts: list[tuple[str, int]]) -> int:
+    """The fovea count every operand shares."""
     first_name, count = counts[0]
     for name, other in counts[1:]:
         if other != count:
             raise InputValueError(
                 f"{name}: a batch of {other} foveas, expected {count} to match {first_name}"
             )
-
-    for name, array in arrays.items():
-        batches[name] = _on_device(array, device)
-    in_argument_order = {name: batches[name] for name, _ in counts}
-    as_numpy = len(arrays) == len(counts)
-    return Operands(device, count, in_argument_order, as_numpy, bool(squeeze))
+    return count
 
 
 def _on_device(value: object, device: DeviceContext) -> GrayBatch | BinaryBatch:

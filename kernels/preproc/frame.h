@@ -19,7 +19,7 @@
 
 #include "common/foveacl.h"
 
-#define BAND_ROWS 32
+#define BAND_ROWS FCL_TILE /* one band is a row of tiles: its tile counts are whole */
 #define STRIP 16
 #define RADIUS 3 /* 7 x 7 windows */
 
