@@ -44,6 +44,7 @@ evaluation: $(INSTALLED)
 
 lint: $(INSTALLED)
 	$(BIN)/ruff check .
+	$(BIN)/lint-imports
 
 clean:
 	rm -rf $(VENV) $(DEMO) $(SUITES) build dist *.egg-info .pytest_cache .hypothesis .benchmarks

@@ -55,6 +55,10 @@ def test_wheel_installs_and_runs_an_op(tmp_path):
     )
     (wheel,) = wheels.glob("foveacl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
+    top_level = {
+        name.split("/")[0] for name in names if not name.split("/")[0].endswith(".dist-info")
+    }
+    assert top_level == {"foveacl"}, top_level  # one import name, the project's
     for shipped in ("foveacl/kernels/common/foveacl.h", "foveacl/kernels/binary/erode.cl",
                     "foveacl/kernels/softcore/fused.cl", "foveacl/programs/paper.fovea",
                     "foveacl/kernels/preproc/frame.h", "foveacl/kernels/preproc/contrast.cl",
