@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -37,6 +38,17 @@ print("installed kernels at", kernel_root())
 @pytest.mark.slow
 def test_wheel_installs_and_runs_an_op(tmp_path):
     wheels = tmp_path / "wheels"
+    source = tmp_path / "source"  # the checkout without what git ignores (an old build/)
+    tracked = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        check=True,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    ).stdout.split("\0")
+    for name in filter(None, tracked):
+        (source / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / name, source / name)
     subprocess.run(
         [
             sys.executable,
@@ -47,7 +59,7 @@ def test_wheel_installs_and_runs_an_op(tmp_path):
             "--no-build-isolation",
             "--wheel-dir",
             str(wheels),
-            str(ROOT),
+            str(source),
         ],
         check=True,
         capture_output=True,
