@@ -29,7 +29,8 @@ from foveacl.frontend.rig import CameraRig
 from foveacl.io.frames import FrameSource, Skip, open_frames
 from foveacl.parameters import split_params
 from foveacl.runtime.device import open_device
-from foveacl.track.tracker import Tracker, TrackReport
+from foveacl.track.report import TrackReport
+from foveacl.track.tracker import Tracker
 
 
 @dataclass
@@ -96,7 +97,7 @@ class Pipeline:
 
     def process(self, frame_number: int, frame: np.ndarray) -> FrameResult:
         """Detect and track in one frame (frame numbers from 1, increasing)."""
-        detections = self.detector.detect(frame)
+        detections = self.detector.detect(frame, frame_number)
         start = time.perf_counter()
         tracks = self.tracker.update(frame_number, detections)
         self.tracking_seconds += time.perf_counter() - start

@@ -12,7 +12,9 @@ import sys
 import numpy as np
 
 from foveacl import BinaryBatch, GrayBatch, binary, default_device, gray
+from foveacl.detect.background_motion import motion_probe
 from foveacl.detect.cloud_edge import ring_probe
+from foveacl.detect.motion import background_motion
 from foveacl.frontend import preproc_kernels
 from foveacl.frontend.frame_memory import DeviceFrame
 from foveacl.frontend.placement import place_foveas
@@ -104,6 +106,7 @@ def main() -> int:
     a = rng.random((2, 128, 128)) < 0.5
     b = rng.random((2, 128, 128)) < 0.6
     frame = rng.integers(0, 256, (45, 70), dtype=np.uint8)
+    frame_before = np.roll(frame, (1, -2), axis=(0, 1))
     probes = np.array([[35, 22, 6], [2.5, 44.5, 9], [69.2, 7.7, 3.5]], np.float32)
     marker = np.zeros_like(a)
     marker[:, 60:64, 60:64] = True
@@ -142,6 +145,12 @@ def main() -> int:
         "ring_probe": (
             lambda: _Result(ring_probe(DeviceFrame.of(frame), probes)),
             lambda: reference.ring_probe(frame, probes),
+        ),
+        "motion_probe": (
+            lambda: _Result(
+                motion_probe(DeviceFrame.of(frame), DeviceFrame.of(frame_before), probes)
+            ),
+            lambda: background_motion(frame, frame_before, probes),
         ),
         "fused program": (lambda: fused(x), lambda: fused_reference(x)),
         "preprocessor": (lambda: preprocessed(frame), lambda: preprocessed_reference(frame)),

@@ -105,11 +105,11 @@ def test_a_device_failing_part_way_keeps_the_tracks_so_far(
     detect = FoveaDetector.detect
     calls = []
 
-    def failing(self, frame):
+    def failing(self, frame, number=None):
         calls.append(1)
         if len(calls) == 15:
             raise error("clEnqueueNDRangeKernel failed: OUT_OF_RESOURCES")
-        return detect(self, frame)
+        return detect(self, frame, number)
 
     monkeypatch.setattr(FoveaDetector, "detect", failing)
     out, report = tmp_path / "tracks.txt", tmp_path / "report.json"

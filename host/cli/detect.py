@@ -26,7 +26,7 @@ from foveacl.io.frames import FrameSource, open_frames
 from foveacl.io.overlay import OverlayWriter, contact_sheet, crop, draw
 from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_params
 from foveacl.pipeline import FrameResult, SequenceResult, detect_sequence, track_rows
-from foveacl.track.tracker import TrackReport
+from foveacl.track.report import TrackReport
 
 SHEET_TILES = 24
 """Tiles of the contact sheet, spread evenly over the frames with a confirmed, updated track."""

@@ -14,16 +14,19 @@ comparison isolates the detectors.  The whole filter runs in OpenCV on the host 
 from __future__ import annotations
 
 import time
+from collections import deque
 
 import cv2
 import numpy as np
 
+from foveacl.detect.background import probes_of, with_background
 from foveacl.detect.detection import Detection
+from foveacl.detect.motion import background_motion
 from foveacl.detect.params import CmoParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.frame_input import check_frame
 
-STAGES = ("cmo",)
+STAGES = ("cmo", "background")
 
 
 class CmoDetector:
@@ -46,6 +49,10 @@ class CmoDetector:
             cv2.getStructuringElement(cv2.MORPH_RECT, (self.params.length, 1)),
             cv2.getStructuringElement(cv2.MORPH_RECT, (1, self.params.length)),
         )
+        self.history: deque[tuple[int, np.ndarray]] = deque(
+            maxlen=max(self.params.motion_frames, 1)
+        )
+        self.frames_seen = 0
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
 
     def response(self, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -64,8 +71,26 @@ class CmoDetector:
         bright = np.minimum(*brights)
         return np.maximum(dark, bright), dark >= bright
 
-    def detect(self, frame: np.ndarray) -> list[Detection]:
-        """The detections of one frame."""
+    def detect(self, frame: np.ndarray, number: int | None = None) -> list[Detection]:
+        """The detections of one frame (``number``: its frame number, default one more than the
+        last), with their background's motion since ``motion_frames`` frames back."""
+        self.frames_seen = number = self.frames_seen + 1 if number is None else number
+        found = self._detect(frame)
+        start = time.perf_counter()
+        gray = check_frame(frame)
+        if self.params.motion_frames:
+            earlier = [(n, f) for n, f in self.history if n < number]
+            if earlier and found:
+                wanted = number - self.params.motion_frames
+                then, before = min(earlier, key=lambda kept: (abs(kept[0] - wanted), -kept[0]))
+                motions = background_motion(gray, before, probes_of(found))
+                found = with_background(found, motions, number - then)
+            self.history.append((number, gray))
+        self.stage_seconds["background"] += time.perf_counter() - start
+        return found
+
+    def _detect(self, frame: np.ndarray) -> list[Detection]:
+        """The close-minus-open detections of one frame, strongest first."""
         start = time.perf_counter()
         response, dark = self.response(frame)
         mask = (response > self.params.threshold).view(np.uint8)

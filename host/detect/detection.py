@@ -2,7 +2,28 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class BackgroundMotion:
+    """How the background around a detection moved (the background-motion probe).
+
+    Attributes
+    ----------
+    dx, dy : float
+        The background's displacement per frame, pixels (x right, y down), averaged over the
+        frames between the earlier frame it was compared with and this one.
+    texture : float
+        How well that is defined: the mean absolute difference of the background over every
+        shift searched minus that of the best shift, gray levels a pixel.  Flat sky gives about
+        0 (any shift matches); clouds and terrain give several gray levels.
+    """
+
+    dx: float
+    dy: float
+    texture: float
 
 
 @dataclass(frozen=True)
@@ -20,6 +41,9 @@ class Detection:
         bright one.
     score : float
         The detector's confidence, higher is more likely an aircraft (any positive scale).
+    background : BackgroundMotion or None
+        How the background around it moved, when the detector compared this frame with an
+        earlier one.
     """
 
     x: float
@@ -28,3 +52,9 @@ class Detection:
     height: float
     contrast: float
     score: float
+    background: BackgroundMotion | None = None
+
+
+def exclusion_radius(detection: Detection) -> float:
+    """The radius around a detection that its background leaves out: the object and a margin."""
+    return math.hypot(detection.width, detection.height) / 2 + 2.0

@@ -15,7 +15,11 @@ object,
    object whose ring deviates by more than ``max_ring_std`` gray levels sits on a cloud edge and
    is dropped.  Its contrast is the 3 x 3 core's extreme minus the ring's mean;
 5. detections in frame pixels; objects closer than ``merge_gap`` (one object in two overlapping
-   foveas, the fragments of one aircraft) merged.
+   foveas, the fragments of one aircraft) merged;
+6. the background's motion around each detection [dma]: the frame memory keeps the last
+   ``motion_frames`` frames, and :func:`foveacl.detect.background_motion.motion_probe` matches
+   the background of each detection against the one ``motion_frames`` back (the tracker tells a
+   cloud's fragment, which moves with its cloud, from an aircraft that holds its bearing).
 """
 
 from __future__ import annotations
@@ -26,16 +30,19 @@ from dataclasses import replace
 import cv2
 import numpy as np
 
+from foveacl.detect.background import probes_of, with_background
+from foveacl.detect.background_motion import motion_probe
 from foveacl.detect.cloud_edge import ring_probe
 from foveacl.detect.detection import Detection
 from foveacl.detect.params import FoveaParams
 from foveacl.errors import InputValueError
+from foveacl.frontend.frame_history import FrameHistory
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import Instruction, load_program
 from foveacl.runtime.device import DeviceContext
 from foveacl.scheduler import MODES, SoftCore
 
-STAGES = ("preprocess", "fovea_program", "labelling", "cloud_edge")
+STAGES = ("preprocess", "fovea_program", "labelling", "cloud_edge", "background")
 """Stages whose seconds :class:`FoveaDetector` accumulates, in the order they run."""
 
 
@@ -80,17 +87,47 @@ class FoveaDetector:
                 f"program {p.program!r}: its last instruction must write a binary slot, the "
                 f"detector's objects; it writes {self.result_slot!r}"
             )
+        self.history = (
+            FrameHistory(self.preprocessor.frame, p.motion_frames) if p.motion_frames else None
+        )
+        self.frames_seen = 0
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
 
-    def detect(self, frame: np.ndarray) -> list[Detection]:
+    def detect(self, frame: np.ndarray, number: int | None = None) -> list[Detection]:
         """The detections of one gray frame.
+
+        Parameters
+        ----------
+        frame : numpy.ndarray
+        number : int, optional
+            The frame's number (increasing); default: one more than the last.
 
         Raises
         ------
-        ValueError
+        InputValueError
             A frame of the wrong size or type (see
             :func:`foveacl.frontend.frame_input.check_frame`).
         """
+        self.frames_seen = number = self.frames_seen + 1 if number is None else number
+        detections = self._detect(frame)
+        clock = time.perf_counter()
+        if self.history is not None:
+            detections = self._with_background(detections, number)
+            self.history.remember(number)
+        self._lap("background", clock)
+        return detections
+
+    def _with_background(self, detections: list[Detection], number: int) -> list[Detection]:
+        """The detections with their background's motion since ``motion_frames`` frames ago."""
+        earlier = self.history.earlier(number, self.params.motion_frames)
+        if earlier is None or not detections:
+            return detections
+        then, before = earlier
+        motions = motion_probe(self.preprocessor.frame, before, probes_of(detections))
+        return with_background(detections, motions, number - then)
+
+    def _detect(self, frame: np.ndarray) -> list[Detection]:
+        """Steps 1 to 5 of the module's text on one frame."""
         clock = time.perf_counter()
         candidates = self.preprocessor.run(frame)
         clock = self._lap("preprocess", clock)

@@ -46,6 +46,10 @@ class FoveaParams:
     min_snr : float
         Smallest ratio of |contrast| to the ring's standard deviation: a faint object on a
         textured background is texture.
+    motion_frames : int
+        How many frames back the background of each detection is matched (0: not at all): 4
+        frames at 20 Hz, 0.2 s, in which a cloud drifting at up to 1 deg/s moves less than the
+        probe's search range of 4 pixels.
     """
 
     a: float = 2.0
@@ -64,6 +68,7 @@ class FoveaParams:
     max_ring_std: float = 8.0
     min_snr: float = 6.0
     merge_gap: float = 4.0
+    motion_frames: int = 4
 
 
 @dataclass(frozen=True)
@@ -78,6 +83,8 @@ class CmoParams:
         CMO response that makes a pixel part of an object, gray levels.
     max_area : int
         Largest object, pixels.
+    motion_frames : int
+        As :attr:`FoveaParams.motion_frames`: the same background-motion rule, on the host.
     max_detections : int
         Detections per frame, strongest first.
     """
@@ -86,3 +93,4 @@ class CmoParams:
     threshold: float = 20.0
     max_area: int = 400
     max_detections: int = 20
+    motion_frames: int = 4

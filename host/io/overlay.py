@@ -13,7 +13,7 @@ import numpy as np
 
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError
-from foveacl.track.tracker import TrackReport
+from foveacl.track.report import TrackReport
 
 CONFIRMED, COASTING, DETECTION = (0, 200, 0), (0, 220, 255), (0, 0, 255)
 CROP = 64

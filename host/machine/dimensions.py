@@ -15,6 +15,8 @@ Python name            kernel macro                           what it is
 ``BINARY_SLOTS``       ``FCL_BINARY_SLOTS``                   binary fovea memories per context
 ``RING_POINTS``        ``FCL_RING_POINTS``, ``FCL_RING_COS``  pixels on the cloud-edge circle, and
                                                               the cosines that place them
+``MOTION_PATCH_RADIUS`` ``FCL_MOTION_PATCH_RADIUS``            the background square of the motion
+``MOTION_SEARCH``      ``FCL_MOTION_SEARCH``                  probe, and its search range
 ``EDGE_MASKS``         ``FCL_EDGE_MASKS``                     the Sobel compass masks of gray.edge
 ``CENTRE_SURROUND``    ``FCL_CONTRAST_K`` (contrast.cl only)  the preprocessor's default 7 x 7
                                                               contrast mask
@@ -49,6 +51,12 @@ RING_ANGLES = 2 * np.pi * np.arange(RING_POINTS) / RING_POINTS
 RING_COS = np.cos(RING_ANGLES).astype(np.float32)
 """cos of circle point k; its sine is ``RING_COS[(k + 3 * RING_POINTS // 4) % RING_POINTS]``."""
 RING_SIN = np.sin(RING_ANGLES).astype(np.float32)
+
+MOTION_PATCH_RADIUS = 8
+"""Half side of the square of background pixels the motion probe matches: 17 x 17 pixels."""
+
+MOTION_SEARCH = 4
+"""Largest background displacement per axis, pixels, that the motion probe searches for."""
 
 EDGE_ORIENTATIONS = (0, 45, 90, 135)
 """Orientations of the edge PE, in degrees: the immediate of ``gray.edge`` everywhere."""
@@ -111,6 +119,8 @@ def kernel_defines() -> tuple[str, ...]:
         f"-DFCL_BINARY_SLOTS={BINARY_SLOTS}",
         f"-DFCL_RING_POINTS={RING_POINTS}",
         f"-DFCL_RING_COS={c_list(RING_COS, c_float)}",
+        f"-DFCL_MOTION_PATCH_RADIUS={MOTION_PATCH_RADIUS}",
+        f"-DFCL_MOTION_SEARCH={MOTION_SEARCH}",
         f"-DFCL_EDGE_ORIENTATIONS={len(EDGE_ORIENTATIONS)}",
         f"-DFCL_EDGE_STEP_DEGREES={c_float(EDGE_ORIENTATIONS[1] - EDGE_ORIENTATIONS[0])}",
         f"-DFCL_EDGE_MASKS={c_list(edge_masks, c_float)}",

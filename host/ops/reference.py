@@ -17,7 +17,13 @@ import cv2
 import numpy as np
 from skimage.morphology import reconstruction
 
-from foveacl.machine.dimensions import EDGE_MASKS, LAPLACIAN, RING_COS, RING_POINTS, RING_SIN
+from foveacl.machine.dimensions import (
+    EDGE_MASKS,
+    LAPLACIAN,
+    RING_COS,
+    RING_POINTS,
+    RING_SIN,
+)
 
 SQUARE = np.ones((3, 3), np.uint8)
 CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))

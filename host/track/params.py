@@ -63,6 +63,27 @@ class TrackerParams:
         Pixels by which the detector's boxes exceed the object on average, taken off width and
         height before the size: 0 for boxes of the pixels at least half covered, about 0.9 for the
         simulator's ground truth (pixels covered by at least 5%).
+    background_texture : float
+        The background-motion probe's texture (gray levels a pixel) from which a detection's
+        background counts as textured, its motion defined (cloud, terrain); ``inf`` turns the
+        background test off.
+    against_background_chi2 : float
+        A track most of whose detections had a textured background is confirmed only once its
+        motion differs from its background's by this chi-square (2 degrees of freedom; 16 is the
+        0.03% point): a cloud's fragment moves with its cloud
+        (:mod:`foveacl.track.relative_motion`).
+    against_background_hits : int
+        Fewest detections on which that test is taken.
+    background_radius : float
+        A detection whose own background is flat takes the background motion of the textured
+        ones within this many pixels in its frame (a wisp beside its cloud), 64 by default.
+    background_rate_tolerance : float
+        Systematic error of a measured background rate per axis, deg/s, that the test allows
+        for: 0.05 deg/s is a pixel a second at 0.05 deg a pixel, twice the probe's sub-pixel
+        bias over its 4 frames.
+    max_pending_frames : int
+        Frames a track may wait for that test, while it keeps ``confirm_hits`` detections in
+        every ``confirm_window`` frames, before it is dropped: 100, 5 s at 20 Hz.
 
     Raises
     ------
@@ -82,9 +103,17 @@ class TrackerParams:
     ttc_window_s: float = 3.0
     ttc_min_points: int = 10
     size_bias_px: float = 0.0
+    background_texture: float = 1.0
+    against_background_chi2: float = 16.0
+    against_background_hits: int = 10
+    background_rate_tolerance: float = 0.05
+    background_radius: float = 64.0
+    max_pending_frames: int = 100
 
     def __post_init__(self) -> None:
         for field in fields(self):
+            if field.name == "background_texture" and self.background_texture == math.inf:
+                continue  # inf: the background test is off
             _check_number(field.name, getattr(self, field.name), integer=field.type == "int")
         for name in ("confirm_hits", "confirm_window", "gate", "measurement_sigma_deg"):
             self._require(name, getattr(self, name) > 0, "a positive value")
@@ -98,6 +127,17 @@ class TrackerParams:
         self._require("ttc_window_s", self.ttc_window_s > 0, "a positive value")
         self._require("ttc_min_points", self.ttc_min_points >= 3, "at least 3")
         self._require("size_bias_px", 0 <= self.size_bias_px < 1, "0 <= value < 1")
+        for name in (
+            "background_texture", "against_background_chi2", "background_rate_tolerance",
+            "background_radius",
+        ):  # fmt: skip
+            self._require(name, getattr(self, name) >= 0, "a value >= 0")
+        self._require("against_background_hits", self.against_background_hits >= 3, "at least 3")
+        self._require(
+            "max_pending_frames",
+            self.max_pending_frames >= self.confirm_window,
+            f"at least confirm_window ({self.confirm_window})",
+        )
 
     def _require(self, name: str, holds: bool, expected: str) -> None:
         """Unless ``holds``, reject field ``name`` as not ``expected`` (InputValueError)."""

@@ -8,40 +8,8 @@ module consumes.  Tracking also carries an aircraft through frames where the det
 such as an intruder in front of a cloud edge, where the post-processing rejects it (paper, section
 4.3).
 
-Collision-avoidance interface
------------------------------
-Angles are those of :class:`~foveacl.frontend.rig.CameraRig`: azimuth in degrees, 0 at the mosaic's
-centre and positive to the right; elevation in degrees, 0 at its middle row and positive up.  Rates
-are degrees per second with the same signs.  Times are seconds, ``frame / fps``.  Per frame and
-confirmed track a :class:`TrackReport` gives:
-
-``track_id``
-    Positive and unique, handed out in order of confirmation (1, 2, 3, ...) and kept while the
-    track coasts.
-``frame``, ``coasting``
-    The frame, and whether the track had no detection in it (its position is then predicted).
-``x``, ``y``, ``width``, ``height``
-    A pixel box in the rig's mosaic (x right, y down): the detection's box when the track was
-    updated; when coasting, the predicted position with the last detection's size.
-``confidence``
-    The fraction of the last ``confirm_window`` frames that had a detection, 0 to 1.
-``azimuth``, ``elevation``, ``azimuth_rate``, ``elevation_rate``
-    The Kalman filter's direction and its rate of change (deg, deg/s): the filtered estimate when
-    updated, the prediction when coasting.
-``angular_size``, ``angular_growth``
-    The intruder's angular size (deg), the root mean square of the box's width and height in
-    degrees, and its rate of growth (deg/s, positive while approaching), both from the fit
-    below at the frame's time.  Before the fit has enough points the size is the last
-    measurement's and the growth NaN.
-``time_to_collision``, ``time_to_collision_sigma``
-    Seconds to collision at the frame's time from the angular growth, and the estimate's standard
-    deviation; NaN and inf when it cannot be estimated (too few sizes in the window, or the size
-    not growing by more than one standard deviation of its growth).  It assumes a constant closing
-    speed, and that the intruder is on a collision course, which a constant bearing (rates near 0)
-    indicates; a false track on a fixed point of the sky (a cloud's corner) has no growth, so no
-    time to collision.
-``hits``, ``age``
-    Detections assigned to the track so far, and frames since its first detection (inclusive).
+What collision avoidance gets per confirmed track and frame is a
+:class:`~foveacl.track.report.TrackReport` (its module documents the interface).
 
 Model
 -----
@@ -87,7 +55,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import fields
 from numbers import Integral, Real
 
 import numpy as np
@@ -99,33 +67,11 @@ from foveacl.frontend.rig import CameraRig
 from foveacl.track.approach import fit_approach
 from foveacl.track.kalman import KalmanFilter
 from foveacl.track.params import TrackerParams
+from foveacl.track.relative_motion import RelativeMotion, background_rates, moves_on_its_own
+from foveacl.track.report import TrackReport
 
 _UNASSIGNABLE = 1e12
 """Cost of a pair outside the gate, so that the assignment never prefers one."""
-
-
-@dataclass(frozen=True)
-class TrackReport:
-    """One confirmed track in one frame: what collision avoidance gets (see the module's text)."""
-
-    track_id: int
-    frame: int
-    coasting: bool
-    x: float
-    y: float
-    width: float
-    height: float
-    confidence: float
-    azimuth: float
-    elevation: float
-    azimuth_rate: float
-    elevation_rate: float
-    angular_size: float
-    angular_growth: float
-    time_to_collision: float
-    time_to_collision_sigma: float
-    hits: int
-    age: int
 
 
 class _Track:
@@ -133,7 +79,7 @@ class _Track:
 
     def __init__(
         self, frame: int, time: float, position: np.ndarray, detection: Detection,
-        size: float, params: TrackerParams,
+        size: float, params: TrackerParams, background_rate: tuple[float, float] | None,
     ) -> None:  # fmt: skip
         self.filter = KalmanFilter(
             position, params.measurement_variance, params.initial_rate_sigma, params.process_noise
@@ -144,18 +90,31 @@ class _Track:
         self.misses = 0
         self.recent: deque[bool] = deque(maxlen=params.confirm_window)
         self.sizes: deque[tuple[float, float]] = deque()
-        self._record(time, detection, size)
+        self.relative = RelativeMotion(
+            params.measurement_sigma_deg, params.background_rate_tolerance
+        )
+        self._record(time, detection, size, position, background_rate)
 
-    def _record(self, time: float, detection: Detection, size: float) -> None:
+    def _record(
+        self, time: float, detection: Detection, size: float, position: np.ndarray,
+        background_rate: tuple[float, float] | None,
+    ) -> None:  # fmt: skip
         self.detection = detection
         self.hits += 1
         self.misses = 0
         self.recent.append(True)
         self.sizes.append((time, size))
+        self.relative.add(
+            time, (float(position[0]), float(position[1])), detection.background is not None,
+            background_rate,
+        )  # fmt: skip
 
-    def hit(self, time: float, position: np.ndarray, detection: Detection, size: float) -> None:
+    def hit(
+        self, time: float, position: np.ndarray, detection: Detection, size: float,
+        background_rate: tuple[float, float] | None,
+    ) -> None:  # fmt: skip
         self.filter.update(position)
-        self._record(time, detection, size)
+        self._record(time, detection, size, position, background_rate)
 
     def miss(self) -> None:
         self.misses += 1
@@ -191,6 +150,7 @@ class Tracker:
         self._tracks: list[_Track] = []
         self._last_frame = 0
         self._next_id = 1
+        self._probed_backgrounds = False  # the detector reports its backgrounds' motion
 
     def update(self, frame: int, detections: Sequence[Detection]) -> list[TrackReport]:
         """Take one frame's detections; return the confirmed tracks of that frame.
@@ -221,6 +181,7 @@ class Tracker:
             )
         detections = list(detections)
         self._check(detections)
+        self._probed_backgrounds |= any(d.background is not None for d in detections)
         for skipped in range(self._last_frame + 1, frame):
             if not self._tracks:
                 break
@@ -238,6 +199,8 @@ class Tracker:
                 )
             for field in fields(Detection):
                 value = getattr(detection, field.name)
+                if field.name == "background":
+                    continue  # optional, and the detector's own record
                 if not isinstance(value, Real) or not math.isfinite(value):
                     raise InputValueError(
                         f"detections[{index}].{field.name}: expected a finite number, got {value!r}"
@@ -275,14 +238,15 @@ class Tracker:
         for track in self._tracks:
             track.filter.predict(1.0 / self.fps)
         positions = self._directions(detections)
-        updated, free = self._associate(time, detections, positions)
+        rates = background_rates(detections, self.rig, self.fps, self.params)
+        updated, free = self._associate(time, detections, positions, rates)
         survivors = []
         for track in self._tracks:
             if id(track) not in updated:
                 track.miss()
             if self._survives(track, frame):
                 survivors.append(track)
-        survivors += [self._start(frame, time, detections[i], positions[i]) for i in free]
+        survivors += [self._start(frame, time, detections[i], positions[i], rates[i]) for i in free]
         self._tracks = survivors
         confirmed = sorted((t for t in survivors if t.track_id), key=lambda t: t.track_id)
         return [self._report(track, frame, time) for track in confirmed]
@@ -295,7 +259,11 @@ class Tracker:
         return np.stack([azimuth, elevation], axis=1).reshape(-1, 2)
 
     def _associate(
-        self, time: float, detections: list[Detection], positions: np.ndarray
+        self,
+        time: float,
+        detections: list[Detection],
+        positions: np.ndarray,
+        rates: list[tuple[float, float] | None],
     ) -> tuple[set[int], list[int]]:
         """Update the tracks with the detections assigned to them, the confirmed tracks first.
 
@@ -308,26 +276,42 @@ class Tracker:
         for group in (confirmed, tentative):
             for track, index in self._assign(group, positions, free):
                 detection = detections[index]
-                track.hit(time, positions[index], detection, self._size(detection))
+                track.hit(time, positions[index], detection, self._size(detection), rates[index])
                 updated.add(id(track))
                 free.remove(index)
         return updated, free
 
     def _survives(self, track: _Track, frame: int) -> bool:
-        """Whether ``track`` lives on after ``frame``; confirms a tentative one with enough hits."""
+        """Whether ``track`` lives on after ``frame``; confirms a tentative one with enough hits
+        and, on a textured background, motion against it."""
         params = self.params
         if track.track_id:
             return track.misses <= params.max_coast
         age = frame - track.first_frame + 1
-        if track.hits + params.confirm_window - age < params.confirm_hits:
-            return False  # can no longer be confirmed
-        if track.hits >= params.confirm_hits:
+        if age <= params.confirm_window:
+            if track.hits + params.confirm_window - age < params.confirm_hits:
+                return False  # can no longer be confirmed
+        elif sum(track.recent) < params.confirm_hits or age > params.max_pending_frames:
+            return False  # waited for the background test, and lost the detections or the time
+        if track.hits >= params.confirm_hits and moves_on_its_own(
+            track.relative, params, self._probed_backgrounds
+        ):
             self._confirm(track)
         return True
 
-    def _start(self, frame: int, time: float, detection: Detection, position: np.ndarray) -> _Track:
+    def _start(
+        self,
+        frame: int,
+        time: float,
+        detection: Detection,
+        position: np.ndarray,
+        background_rate: tuple[float, float] | None,
+    ) -> _Track:
         """A new track at a detection that no track took; confirmed at once with 1-of-N."""
-        track = _Track(frame, time, position, detection, self._size(detection), self.params)
+        track = _Track(
+            frame, time, position, detection, self._size(detection), self.params,
+            background_rate,
+        )  # fmt: skip
         if self.params.confirm_hits == 1:
             self._confirm(track)
         return track
