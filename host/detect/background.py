@@ -22,6 +22,18 @@ def probes_of(detections: list[Detection]) -> np.ndarray:
     )
 
 
+NOISE_FLOOR = 1.0
+"""Gray levels a pixel below which the best match's difference counts as this much (8-bit
+quantisation): the texture of a perfect match stays finite."""
+
+
+def texture(best: float, mean: float) -> float:
+    """How much better the best shift matches the background than shifts do on average, in units
+    of what is left at the best (noise, JPEG, the scene's change): about 0.5 on flat sky, 1 to
+    5 on clouds and terrain."""
+    return float(mean - best) / max(float(best), NOISE_FLOOR)
+
+
 def with_background(
     detections: list[Detection], motions: np.ndarray, frames_apart: int
 ) -> list[Detection]:
@@ -30,7 +42,7 @@ def with_background(
         dataclasses.replace(
             detection,
             background=BackgroundMotion(
-                float(dx) / frames_apart, float(dy) / frames_apart, float(mean - best)
+                float(dx) / frames_apart, float(dy) / frames_apart, texture(best, mean)
             ),
         )
         for detection, (dx, dy, best, mean) in zip(detections, motions, strict=True)

@@ -17,8 +17,9 @@ class BackgroundMotion:
         frames between the earlier frame it was compared with and this one.
     texture : float
         How well that is defined: the mean absolute difference of the background over every
-        shift searched minus that of the best shift, gray levels a pixel.  Flat sky gives about
-        0 (any shift matches); clouds and terrain give several gray levels.
+        shift searched, minus that of the best shift, over that of the best shift (what noise and
+        change leave; :func:`foveacl.detect.background.texture`).  Flat sky gives about 0.5 (no
+        shift matches much better than another); clouds and terrain 1 to 5.
     """
 
     dx: float

@@ -64,9 +64,9 @@ class TrackerParams:
         height before the size: 0 for boxes of the pixels at least half covered, about 0.9 for the
         simulator's ground truth (pixels covered by at least 5%).
     background_texture : float
-        The background-motion probe's texture (gray levels a pixel) from which a detection's
-        background counts as textured, its motion defined (cloud, terrain); ``inf`` turns the
-        background test off.
+        The background-motion probe's texture (:class:`~foveacl.detect.detection.BackgroundMotion`)
+        from which a detection's background counts as textured, its motion defined (cloud,
+        terrain): 1, twice flat sky's; ``inf`` turns the background test off.
     against_background_chi2 : float
         A track most of whose detections had a textured background is confirmed only once its
         motion differs from its background's by this chi-square (2 degrees of freedom; 16 is the
