@@ -54,6 +54,28 @@ def test_tracks_go_to_standard_output_by_default(frames, capsys, tmp_path):
     assert lines and all(len(line.split(",")) == 10 for line in lines)
 
 
+def test_tracks_as_the_aot_results_json(frames, tmp_path, capsys):
+    mot, aot = tmp_path / "tracks.txt", tmp_path / "result.json"
+    assert main(["detect", str(frames), "--detector", "cmo", "--out", str(mot)]) == 0
+    assert main(["detect", str(frames), "--detector", "cmo", "--format", "aot", "--out",
+                 str(aot)]) == 0  # fmt: skip
+    rows, names = read_rows(mot), sorted(path.name for path in frames.iterdir())
+    entries = json.loads(aot.read_text())
+    written = [
+        [names.index(entry["img_name"]) + 1, d["track_id"], d["x"] - d["w"] / 2,
+         d["y"] - d["h"] / 2, d["w"], d["h"], d["s"]]
+        for entry in entries for d in entry["detections"]
+    ]  # fmt: skip
+    assert len(rows) and np.allclose(written, rows[:, :7], atol=0.006)  # the rows' 2 decimals
+    video = tmp_path / "flight.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10, (192, 160))
+    writer.write(cv2.imread(str(frames / names[0])))
+    writer.release()
+    capsys.readouterr()
+    assert main(["detect", str(video), "--format", "aot"]) == 2
+    assert "--format aot names each detection's image" in capsys.readouterr().err
+
+
 def test_an_overlay_video(frames, tmp_path):
     video = tmp_path / "overlay.avi"
     assert main(["detect", str(frames), "--detector", "cmo", "--overlay", str(video)]) == 0

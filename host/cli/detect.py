@@ -1,5 +1,10 @@
 """``foveacl detect``: a video or an image folder through the pipeline, tracks out.
 
+Tracks are written as MOTChallenge rows (``--format mot``, the default) or as the Airborne Object
+Tracking challenge's results file (``--format aot``, :mod:`foveacl.io.aotjson`: per image of the
+folder its ``img_name`` and detections, ``x, y`` the box's centre, ``s`` the track's confidence,
+``track_id`` its id), which ``foveacl evaluate --results`` and the challenge's own code read.
+
 Outputs are written whole or not at all (a temporary file beside each, then a rename).  When the
 run stops part-way (a device that fails, say), the rows of every frame finished before are still
 written, the report says where and why it stopped, and the command exits with status 2 (a
@@ -19,8 +24,9 @@ import cv2
 import numpy as np
 from tqdm import tqdm
 
-from foveacl.errors import FoveaclError, error_kind
+from foveacl.errors import FoveaclError, InputValueError, error_kind
 from foveacl.frontend.rig import CameraRig
+from foveacl.io.aotjson import results_json
 from foveacl.io.files import write_atomically
 from foveacl.io.frames import FrameSource, open_frames
 from foveacl.io.overlay import OverlayWriter, contact_sheet, crop, draw
@@ -28,6 +34,8 @@ from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_
 from foveacl.pipeline import FrameResult, SequenceResult, detect_sequence, track_rows
 from foveacl.track.tracker import TrackReport
 
+FORMATS = ("mot", "aot")
+"""``--format``: MOTChallenge rows, or the AOT challenge's results JSON."""
 SHEET_TILES = 24
 """Tiles of the contact sheet, spread evenly over the frames with a confirmed, updated track."""
 
@@ -36,7 +44,12 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     """Add the ``detect`` sub-command to the ``foveacl`` parser."""
     detect = commands.add_parser("detect", help="detect and track intruders in a video or folder")
     detect.add_argument("input", help="video file (anything OpenCV reads) or folder of images")
-    detect.add_argument("--out", help="MOTChallenge tracks file (default: standard output)")
+    detect.add_argument("--out", help="tracks file (default: standard output)")
+    detect.add_argument(
+        "--format", choices=FORMATS, default=FORMATS[0],
+        help="mot: MOTChallenge rows (default); aot: the AOT challenge's results JSON (x, y the "
+        "box centre; needs a folder of images, whose names it gives)",
+    )  # fmt: skip
     detect.add_argument("--overlay", help="overlay video (.mp4, .avi, .mkv) or folder of PNGs")
     detect.add_argument("--contact-sheet", help="PNG of crops around the confirmed detections")
     detect.add_argument("--report", help="JSON report: tracks, skips, timing per stage")
@@ -56,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     split_params(args.detector, params)
     rig = CameraRig.from_json(args.rig) if args.rig else None
     source = open_frames(args.input, args.fps)
+    _check_format(args, source)
     overlay = OverlayWriter(args.overlay, source.fps) if args.overlay else None
     rows: list[tuple[float, ...]] = []
     tracks: list[TrackReport] = []
@@ -93,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         progress.close()
         if overlay is not None:
             overlay.close()
-    _write(args.out, _rows_text(rows))
+    _write(args.out, _tracks_file(args.format, rows, source))
     if args.contact_sheet:
         spread = np.unique(np.linspace(0, len(tiles) - 1, SHEET_TILES).astype(int)) if tiles else []
         _ok, png = cv2.imencode(".png", contact_sheet([tiles[i] for i in spread]))
@@ -109,6 +123,21 @@ def run(args: argparse.Namespace) -> int:
             f"frames were written"
         )
     return 0
+
+
+def _check_format(args: argparse.Namespace, source: FrameSource) -> None:
+    """``--format aot`` gives each detection's image name: it needs a folder of images."""
+    if args.format == "aot" and not source.files:
+        raise InputValueError(
+            f"{args.input}: --format aot names each detection's image: give a folder of images"
+        )
+
+
+def _tracks_file(format_name: str, rows: list[tuple[float, ...]], source: FrameSource) -> bytes:
+    """The tracks file's content in ``--format``."""
+    if format_name == "aot":
+        return results_json(rows, [path.name for path in source.files])
+    return _rows_text(rows)
 
 
 def _rows_text(rows: list[tuple[float, ...]]) -> bytes:

@@ -7,12 +7,18 @@ import sys
 
 from foveacl.cli.arguments import positive_int
 
+AOT_RULES = ("published", "official")
+"""``--aot-rules``: :data:`foveacl.evaluation.aotrule.RULES` (not imported: the CLI loads fast)."""
+
 DESCRIPTION = """\
-Evaluate a detector (over a parameter sweep) or a folder of MOTChallenge result files against
-ground truth: our sequence folders (gt/gt.txt, meta.json, img/) or an Airborne Object Tracking
-groundtruth.json.  Writes per parameter set a Markdown and CSV table (one row per sequence and a
-total) and overlays, a summary across the sets and PNG plots into --out, and prints the summary.
-Exit status: 0, 1 when a job failed (the report lists it), 2 for bad input.
+Evaluate a detector (over a parameter sweep), a folder of MOTChallenge result files or an Airborne
+Object Tracking results file against ground truth: our sequence folders (gt/gt.txt, meta.json,
+img/) or the AOT dataset's groundtruth.json (in GT_FOLDER, its ImageSets/, or part folders below
+it; images are optional for result files).  Writes per parameter set a Markdown and CSV table (one
+row per sequence and a total) and overlays, a summary across the sets, the AOT metrics (aot.json:
+EDR, HFAR, AFDR, FPPI, their counts, EDR per horizon class, the ranking budget) and PNG plots into
+--out, and prints the summary.  Exit status: 0, 1 when a job failed (the report lists it), 2 for
+bad input.
 """
 
 
@@ -23,6 +29,43 @@ def _metres(text: str) -> float:
     return value
 
 
+def _score(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a score, got {text!r}") from None
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"expected a score of at least 0, got {text}")
+    return value
+
+
+def _frames(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a track length of at least 0, got {text}")
+    return value
+
+
+def _print_aot(document: dict) -> None:
+    """One line of the AOT metrics and whether they are within the ranking budget."""
+
+    def number(value: float | None) -> str:
+        return "n/a" if value is None else f"{value:.4g}"
+
+    ranking = document["ranking"]
+    within = [f"{b['metric']} ({b['budget']}): {'yes' if b['within_budget'] else 'no'}"
+              for b in ranking.values()]  # fmt: skip
+    print(
+        f"AOT ({document['rules']} rules): EDR {number(document['EDR'])} "
+        f"({document['encounters_detected']}/{document['encounters']}), HFAR "
+        f"{number(document['HFAR'])}, AFDR {number(document['AFDR'])}, FPPI "
+        f"{number(document['FPPI'])}; within the ranking budget: {', '.join(within)}"
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """Evaluate and write the report folder; returns the exit status (1: a job failed).
 
@@ -30,20 +73,26 @@ def run(args: argparse.Namespace) -> int:
     (:func:`foveacl.pipeline.run_on_sequence`) to :func:`~foveacl.evaluation.evaluation.evaluate`,
     which imports no detector itself.
     """
+    from foveacl.evaluation.aot import AotRule
     from foveacl.evaluation.evaluation import evaluate
     from foveacl.evaluation.metrics import Rule
-    from foveacl.evaluation.report import markdown_table, write_reports
+    from foveacl.evaluation.report import aot_document, markdown_table, write_reports
     from foveacl.pipeline import run_on_sequence
 
-    rule = Rule(range_bin=args.range_bin, confirm_frames=args.confirm)
+    aot = AotRule(
+        rules=args.aot_rules, min_score=args.aot_min_score, min_track_length=args.aot_min_track_len
+    )
+    rule = Rule(range_bin=args.range_bin, confirm_frames=args.confirm, aot=aot)
     report = evaluate(
         args.sequences, results=args.results, detector=args.detector, params_file=args.params,
         sweep_file=args.sweep, device=args.device, workers=args.workers,
         scheduler=args.scheduler, rule=rule, overlays=not args.no_overlays,
         baseline=args.baseline, runner=run_on_sequence,
     )  # fmt: skip
-    written = write_reports(report, args.out, rule.range_bin)
+    written = write_reports(report, args.out, rule.range_bin, aot)
     print(markdown_table(report.summary), end="")
+    if report.sets:
+        _print_aot(aot_document(report, aot))
     print(f"wrote {len(written)} files into {args.out}")
     for set_name, sequence, error in report.failures:
         print(f"foveacl: job {set_name} / {sequence} failed: {error}", file=sys.stderr)
@@ -61,7 +110,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         help="a sequence folder, a folder of them, or an AOT folder with groundtruth.json",
     )  # fmt: skip
     source = parser.add_mutually_exclusive_group()
-    source.add_argument("--results", metavar="DIR", help="MOTChallenge SEQUENCE.txt files")
+    source.add_argument(
+        "--results", metavar="DIR|result.json",
+        help="a folder of MOTChallenge SEQUENCE.txt files, or an AOT results file (.json[.gz])",
+    )  # fmt: skip
     source.add_argument("--detector", metavar="NAME", help="the detector (default: foveacl)")
     parser.add_argument("--params", metavar="P.toml", help="detector parameters: name = value")
     parser.add_argument("--sweep", metavar="S.toml", help="detector, [params] and [grid]")
@@ -90,4 +142,18 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
         help="consecutive paired frames that make a first detection (default 1)",
     )  # fmt: skip
     parser.add_argument("--no-overlays", action="store_true", help="skip the contact sheets")
+    parser.add_argument(
+        "--aot-rules", choices=AOT_RULES, default=AOT_RULES[0],
+        help="AOT metrics by the benchmark's text (published, the default) or by the "
+        "challenge's metric code (official: 2 minutes a flight, AFDR out to the largest "
+        "encounter range, encounters across a change of object, frames as at 10 Hz)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--aot-min-score", metavar="S", type=_score, default=0.0,
+        help="AOT metrics: leave out reports of a lower score (default 0)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--aot-min-track-len", metavar="N", type=_frames, default=0,
+        help="AOT metrics: leave out reports fewer than N frames into their track (default 0)",
+    )  # fmt: skip
     parser.set_defaults(handler=run)

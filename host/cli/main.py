@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Sequence
 
 from foveacl.cli import budget, detect, devices, evaluate, ops, run, simulate, trace
@@ -28,14 +29,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one line on standard error, as errors are (``warnings.showwarning``)."""
+    print(f"foveacl: warning: {message}", file=file or sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return its exit status (see :mod:`foveacl.cli`)."""
     args = build_parser().parse_args(argv)
-    try:
-        return args.handler(args)
-    except FoveaclError as error:
-        print(f"foveacl: error: {error}", file=sys.stderr)
-        return EXIT_ERROR
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        try:
+            return args.handler(args)
+        except FoveaclError as error:
+            print(f"foveacl: error: {error}", file=sys.stderr)
+            return EXIT_ERROR
 
 
 if __name__ == "__main__":

@@ -6,12 +6,16 @@ every sequence x parameter set is one job, run in local worker processes or on a
 
 Modules, one job each:
 
-- :mod:`~foveacl.evaluation.groundtruth`: reading and checking the ground truth;
-- :mod:`~foveacl.evaluation.results`: reading MOTChallenge result files;
+- :mod:`~foveacl.evaluation.truth`: one sequence's ground truth, what its loaders share;
+- :mod:`~foveacl.evaluation.groundtruth`: finding sequences, reading our sequence folders;
+- :mod:`~foveacl.evaluation.aotgroundtruth`: reading the AOT dataset's ``groundtruth.json``;
+- :mod:`~foveacl.evaluation.results`: reading MOTChallenge result files and AOT results files;
 - :mod:`~foveacl.evaluation.matching`: the two box-matching rules (ours, and the AOT challenge's);
 - :mod:`~foveacl.evaluation.metrics`: one sequence's MOT metrics (motmetrics), encounters, range
   bins, false alarms;
-- :mod:`~foveacl.evaluation.aot`: the AOT challenge's EDR, HFAR, AFDR and FPPI;
+- :mod:`~foveacl.evaluation.aot`: the AOT challenge's EDR, HFAR, AFDR and FPPI, with
+  :mod:`~foveacl.evaluation.aotrule` (its two rule sets, a sequence's counts) and
+  :mod:`~foveacl.evaluation.aotencounters` (its encounters);
 - :mod:`~foveacl.evaluation.sweep`: parameter files and sweep files;
 - :mod:`~foveacl.evaluation.outcome`: what a job returns, shared by the jobs, tables and report;
 - :mod:`~foveacl.evaluation.jobs`: the jobs, where they run, and the

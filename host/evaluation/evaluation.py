@@ -17,7 +17,7 @@ from foveacl.errors import InputValueError
 from foveacl.evaluation.groundtruth import GroundTruth, discover
 from foveacl.evaluation.jobs import DetectorRunner, Job, run_jobs
 from foveacl.evaluation.metrics import Rule
-from foveacl.evaluation.results import load_results, result_file
+from foveacl.evaluation.results import load_aot_results, load_results, result_file
 from foveacl.evaluation.sweep import ParameterSet, Plan, plan
 from foveacl.evaluation.tables import Report, build_report
 
@@ -53,7 +53,9 @@ def evaluate(
         A sequence folder, a folder of them, or an AOT folder (see
         :func:`foveacl.evaluation.groundtruth.discover`).
     results : path, optional
-        A folder with one MOTChallenge ``SEQUENCE.txt`` per sequence; without it the detector runs.
+        A folder with one MOTChallenge ``SEQUENCE.txt`` per sequence, or an AOT results file
+        (``.json`` or ``.json.gz``, every flight in one); without it the detector runs, on the
+        frames that have images (a partial AOT download: only those frames are evaluated).
     detector, params_file, sweep_file :
         The detector and its parameter sets (see :mod:`foveacl.evaluation.sweep`).
     device : str, optional
@@ -88,6 +90,7 @@ def evaluate(
     else:
         chosen = plan(detector, params_file, sweep_file, baseline)
         _check_images(truth)
+        truth = [gt.with_images_only() for gt in truth]
         if runner is None:
             raise InputValueError(RUNNER_HINT)
         sets, detector = chosen.sets, chosen.detector
@@ -107,7 +110,10 @@ def _result_jobs(
     truth: list[GroundTruth], results: str | Path, rule: Rule, overlays: bool
 ) -> list[Job]:
     """One job per sequence, its result file's rows read (and checked) now."""
-    rows = {gt.name: load_results(result_file(results, gt), gt.frames) for gt in truth}
+    if Path(results).is_file():
+        rows = load_aot_results(results, truth)
+    else:
+        rows = {gt.name: load_results(result_file(results, gt), gt.frames) for gt in truth}
     return [Job(gt, RESULTS_SET, None, {}, rows[gt.name], None, rule, overlays) for gt in truth]
 
 

@@ -13,15 +13,17 @@ a frame is motmetrics' (Hungarian, keeping last frame's pairs where it can), on 
 ``1 - IoU``.
 
 **The Airborne Object Tracking challenge's** (:func:`extended_iou`): the *extended IoU* of the
-challenge's benchmark definition (aicrowd.com/challenges/airborne-object-tracking-challenge,
-"Benchmarks", copied in the starter kit's ``Overview.md``) and of its metric code
-(``core/metrics/airborne_metrics/match_groundtruth_results.py``, Amazon, 2020): when the
-annotation's area is below :data:`AOT_MIN_OBJECT_AREA` (100 px), the annotation, and every report
-of less than that area matched against it, are dilated about their centres to that area keeping
-their aspect ratios; otherwise it is the plain IoU.  A report and an object *match* at an eIoU of
-at least 0.2 (``IS_MATCH_MIN_IOU_THRESH``) and *do not match* below 0.02
-(``IS_NO_MATCH_MAX_IOU_THRESH``); in between is "don't care".  There is no one-to-one
-assignment: every pair is judged on its own.
+challenge's benchmark definition (the challenge's page on aicrowd.com, "Benchmarks"; see
+:mod:`foveacl.evaluation.aot`) and of its metric code (the starter kit's
+``core/metrics/airborne_metrics/match_groundtruth_results.py``, Amazon, 2020,
+``extend_bounding_boxes_based_on_gt_area`` and ``augment_with_iou``): when the annotation's area
+is below :data:`AOT_MIN_OBJECT_AREA` (100 px), the annotation, and every report of less than that
+area (by more than :data:`AOT_AREA_EPSILON`) matched against it, are dilated about their centres
+to that area keeping their aspect ratios; otherwise it is the plain IoU.  An annotation of zero
+area matches nothing (eIoU 0: the code blanks its box, ``_remove_invalid_groundtruth``).  A
+report and an object *match* at an eIoU of at least 0.2 (``DEFAULT_IOU_IS_MATCH_``) and *do not
+match* below 0.02 (``DEFAULT_IOU_IS_NO_MATCH_``); in between is "don't care".  There is no
+one-to-one assignment: every pair is judged on its own.
 
 Boxes are ``(N, 4)`` arrays of ``x, y, w, h`` (top-left corner, size) in pixels.
 """
@@ -37,10 +39,12 @@ MATCH_IOU = 0.2
 
 AOT_MIN_OBJECT_AREA = 100.0
 """AOT: annotations below this area (pixels) are dilated to it, and so are the reports of less."""
+AOT_AREA_EPSILON = 1e-6
+"""AOT ``EPSILON_``: a report is dilated when its area is below 100 px by more than this."""
 AOT_MATCH_IOU = 0.2
-"""AOT ``IS_MATCH_MIN_IOU_THRESH``: a match from this eIoU up."""
+"""AOT ``DEFAULT_IOU_IS_MATCH_``: a match from this eIoU up."""
 AOT_NO_MATCH_IOU = 0.02
-"""AOT ``IS_NO_MATCH_MAX_IOU_THRESH``: no match below this eIoU; between the two is "don't care"."""
+"""AOT ``DEFAULT_IOU_IS_NO_MATCH_``: no match below this eIoU; between the two is "don't care"."""
 
 
 def _corners(boxes: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -84,13 +88,16 @@ def extended_iou(gt: np.ndarray, reports: np.ndarray) -> np.ndarray:
     """AOT's extended IoU of every annotation (rows) with every report (columns).
 
     An annotation of area below :data:`AOT_MIN_OBJECT_AREA` is dilated to that area, and so is
-    every report of smaller area paired with it; larger ones keep their boxes.
+    every report of smaller area paired with it; larger ones keep their boxes.  An annotation of
+    zero area has eIoU 0 with every report.
     """
     gt, reports = (np.asarray(x, dtype=np.float64).reshape(-1, 4) for x in (gt, reports))
     result = iou(gt, reports)
-    small_gt = gt[:, 2] * gt[:, 3] < AOT_MIN_OBJECT_AREA
+    area = gt[:, 2] * gt[:, 3]
+    result[area <= 0] = 0.0
+    small_gt = (area > 0) & (area < AOT_MIN_OBJECT_AREA)
     if small_gt.any() and len(reports):
-        small_report = reports[:, 2] * reports[:, 3] < AOT_MIN_OBJECT_AREA
+        small_report = reports[:, 2] * reports[:, 3] < AOT_MIN_OBJECT_AREA - AOT_AREA_EPSILON
         dilated = np.where(
             small_report[:, None], _dilate_to_area(reports, AOT_MIN_OBJECT_AREA), reports
         )

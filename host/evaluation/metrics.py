@@ -100,9 +100,15 @@ def _by_frame(rows: np.ndarray, frames: int) -> list[np.ndarray]:
 def evaluate_sequence(
     gt: GroundTruth, rows: np.ndarray, rule: Rule | None = None
 ) -> SequenceEvaluation:
-    """Evaluate MOTChallenge result ``rows`` (``(N, 10)``) against one sequence's ground truth."""
+    """Evaluate MOTChallenge result ``rows`` (``(N, 10)``) against one sequence's ground truth.
+
+    Boxes of zero area are no labels here (the AOT metrics keep them, as objects no report
+    matches).
+    """
     rule = rule or Rule()
     rows = np.asarray(rows, dtype=np.float64).reshape(-1, COLUMNS)
+    aot = aot_counts(gt, rows, rule.aot)
+    gt = gt.labelled()
     accumulator = mm.MOTAccumulator(auto_id=False)
     for frame, (truth, reports) in enumerate(
         zip(_by_frame(gt.boxes, gt.frames), _by_frame(rows, gt.frames), strict=True), start=1
@@ -133,7 +139,7 @@ def evaluate_sequence(
         gt.name, gt.frames, gt.hours, accumulator.events, len(gt.boxes), len(rows),
         int((events["Type"] == "FP").sum()), len(tracks), len(tracks - set(paired.values())),
         {edge: (hits, total) for edge, (hits, total) in sorted(bins.items())},
-        _encounters(gt, paired, rule.confirm_frames), aot_counts(gt, rows, rule.aot),
+        _encounters(gt, paired, rule.confirm_frames), aot,
     )  # fmt: skip
 
 

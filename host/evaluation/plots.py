@@ -119,13 +119,17 @@ def tradeoff_plot(report: Report) -> bytes:
 
 
 def _frames_to_show(gt: GroundTruth, rows: np.ndarray, first: set[int]) -> tuple[int, list[int]]:
-    """The frame with most reports (or frame 1), and up to CROPS annotated frames: spread over
-    the sequence, first detections included."""
-    busiest = 1
-    if len(rows):
-        frames, counts = np.unique(rows[:, 0].astype(int), return_counts=True)
+    """The frame with most reports (or the first), and up to CROPS annotated frames: spread over
+    the sequence, first detections included; only frames that have an image."""
+    with_image = np.array([path is not None for path in gt.image_files])
+    busiest = int(np.argmax(with_image)) + 1
+    frames, counts = np.unique(rows[:, 0].astype(int), return_counts=True)
+    counts = np.where(with_image[frames - 1], counts, 0)
+    if len(rows) and counts.max() > 0:
         busiest = int(frames[np.argmax(counts)])
     annotated = np.unique(gt.boxes[:, 0].astype(int))
+    annotated = annotated[with_image[annotated - 1]]
+    first = {frame for frame in first if with_image[frame - 1]}
     spread = max(CROPS - len(first), 1)
     if len(annotated) > spread:
         annotated = annotated[np.linspace(0, len(annotated) - 1, spread).round().astype(int)]

@@ -4,6 +4,10 @@ Layout of ``OUT``:
 
 - ``summary.md``, ``summary.csv``: one row per parameter set (its grid values and totals), and
   in the Markdown the failed jobs with their errors (also in ``failures.csv`` when there are any);
+- ``aot.json``: the AOT challenge's metrics (:func:`~foveacl.evaluation.aot.aot_summary`) of the
+  first parameter set at the top level (``EDR``, ``HFAR``, ``AFDR``, ``FPPI``, their counts, EDR
+  per horizon class, the ranking budget), the rules they were taken by, per flight its own, and
+  in ``sets`` those of every set; a value over nothing is ``null``;
 - ``detection_rate_vs_range.png``, ``first_detection_range.png``, ``tradeoff.png``;
 - ``SET/metrics.md``, ``SET/metrics.csv``: one row per sequence and a ``total`` row;
 - ``SET/encounters.csv``: every encounter's first detection;
@@ -23,6 +27,7 @@ from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
 
+from foveacl.evaluation.aot import AotRule, aot_summary
 from foveacl.evaluation.plots import detection_rate_plot, first_detection_plot, tradeoff_plot
 from foveacl.evaluation.tables import Report, SetReport
 from foveacl.io.files import write_atomically
@@ -90,8 +95,41 @@ def _write_set(report: SetReport, folder: Path) -> list[Path]:
     return written
 
 
-def write_reports(report: Report, out: str | Path, range_bin: float) -> list[Path]:
-    """Write every table and plot into the folder ``out`` (created); return the files."""
+def _json_safe(value: object) -> object:
+    """``value`` with every NaN as None (JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {key: _json_safe(item) for key, item in value.items()}
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value
+
+
+def _set_aot(report: SetReport) -> dict[str, object]:
+    counts = {o.sequence: o.evaluation.aot for o in report.outcomes if o.evaluation is not None}
+    flights = {name: aot_summary([c]) for name, c in counts.items()}
+    return {
+        "set": report.parameters.name, **aot_summary(counts.values()),
+        "per_flight": {name: {k: v for k, v in f.items() if k != "ranking"}
+                       for name, f in flights.items()},
+    }  # fmt: skip
+
+
+def aot_document(report: Report, rule: AotRule) -> dict[str, object]:
+    """What ``aot.json`` holds (see the module docstring)."""
+    sets = [_set_aot(s) for s in report.sets]
+    settings = {"rules": rule.rules, "min_score": rule.min_score}
+    settings["min_track_length"] = rule.min_track_length
+    return _json_safe({**settings, **(sets[0] if sets else {}), "sets": sets})
+
+
+def write_reports(
+    report: Report, out: str | Path, range_bin: float, aot_rule: AotRule | None = None
+) -> list[Path]:
+    """Write every table and plot into the folder ``out`` (created); return the files.
+
+    ``aot_rule`` is the rule the AOT metrics were taken by, for ``aot.json`` (default
+    :class:`~foveacl.evaluation.aot.AotRule`).
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -106,6 +144,9 @@ def write_reports(report: Report, out: str | Path, range_bin: float) -> list[Pat
             f"{title}\n\n{markdown_table(report.summary)}{_failures_section(report.failures)}"
         ).encode(),
         "summary.csv": csv_table(report.summary).encode(),
+        "aot.json": (
+            json.dumps(aot_document(report, aot_rule or AotRule()), indent=1) + "\n"
+        ).encode(),
         "detection_rate_vs_range.png": detection_rate_plot(report, range_bin),
         "first_detection_range.png": first_detection_plot(report),
         "tradeoff.png": tradeoff_plot(report),

@@ -63,6 +63,11 @@ class FrameSource:
     skipped: list[Skip] = field(default_factory=list)
     _files: list[Path] = field(default_factory=list, repr=False)
 
+    @property
+    def files(self) -> tuple[Path, ...]:
+        """A folder's image files, frame 1 first (empty for a video)."""
+        return tuple(self._files)
+
     def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
         """Yield (frame number from 1, gray uint8 frame) for every usable frame."""
         frames = self._folder_frames() if self._files else self._video_frames()
