@@ -22,13 +22,19 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps([asdict(d) for d in devices], indent=2))
         return 0
-    header = f"{'spec':<6}{'type':<13}{'version':<12}{'CUs':>5}{'local mem':>11}  platform / device"
+    header = (
+        f"{'spec':<6}{'name':<10}{'type':<13}{'version':<12}{'CUs':>5}{'local mem':>11}"
+        "  platform / device"
+    )
     print(header)
     print("-" * len(header))
     for d in devices:
         print(
-            f"{d.spec:<6}{d.kind:<13}{d.opencl_version:<12}{d.compute_units:>5}"
+            f"{d.spec:<6}{d.alias or '-':<10}{d.kind:<13}{d.opencl_version:<12}{d.compute_units:>5}"
             f"{d.local_memory_bytes // 1024:>8} KiB  {d.platform} / {d.name}"
         )
-    print("open one with --device SPEC or PYOPENCL_CTX=SPEC (index or name substring)")
+    print(
+        "open one with --device SPEC or PYOPENCL_CTX=SPEC (its name, P:D, or a name substring); "
+        "pip install 'foveacl[intel]' adds Intel's CPU runtime and FPGA emulator"
+    )
     return 0

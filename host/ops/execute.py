@@ -14,7 +14,7 @@ from foveacl.ops.registry import ProcessingElement
 from foveacl.runtime.active import ActiveFoveas, FoveaList, fovea_list
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext
-from foveacl.runtime.launch import launch
+from foveacl.runtime.launch import launch, work_items_defines
 from foveacl.runtime.operands import resolve, target
 from foveacl.runtime.status import StatusLines
 
@@ -71,7 +71,7 @@ def execute(
         destination.buffer,
         status.buffer,
         float(immediate),
-        defines=status.defines,
+        defines=(*status.defines, *work_items_defines(unit.work_items)),
         active=active,
     )
     return status

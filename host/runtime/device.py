@@ -2,7 +2,15 @@
 
 A :class:`DeviceContext` bundles the context, the device, one in-order command queue and the kernel
 cache of that device.  :func:`open_device` follows pyopencl's ``PYOPENCL_CTX`` convention; with no
-spec and no environment variable it opens PoCL's CPU device, the embedded default.
+spec and no environment variable it opens PoCL's CPU device, the embedded default.  The names of
+:data:`ALIASES` (``pocl``, ``intel``, ``fpga``, ``oclgrind``) pick an implementation by its
+platform; the optional runtimes of ``foveacl[intel]`` are registered with the ICD loader before
+the first platform query (:mod:`foveacl.runtime.icd`).
+
+Work-item shape.  Every processing-element kernel is built for the shape of its device class
+(:func:`pe_work_items`): one work-item per fovea on CPUs and FPGAs (a single work-item kernel,
+what HLS compilers pipeline), :data:`GPU_WORK_ITEMS` work-items per fovea on GPUs (an NDRange
+work-group per fovea; ``kernels/common/foveacl.h``); both give the same bits.
 """
 
 from __future__ import annotations
@@ -15,7 +23,8 @@ from dataclasses import dataclass, field
 
 import pyopencl as cl
 
-from foveacl.errors import NoOpenCLPlatformError
+from foveacl.errors import InputValueError, NoOpenCLPlatformError
+from foveacl.runtime.icd import register_runtimes
 from foveacl.runtime.kernel_cache import KernelCache, device_defines
 
 INSTALL_HINT = (
@@ -26,6 +35,26 @@ INSTALL_HINT = (
 
 MAX_HELD = 4096
 """References held for in-flight commands before the host waits for the queue."""
+
+GPU_WORK_ITEMS = 128
+"""Work-items per fovea of the PE kernels on a GPU: one per row (gray strips x row bands)."""
+
+ALIASES = {
+    "pocl": ("portable computing language", False),
+    "intel": ("intel(r) opencl", True),
+    "fpga": ("fpga", False),
+    "oclgrind": ("oclgrind", False),
+}
+"""Device names that pick an OpenCL implementation by its platform name (lower case), and whether
+that name must match whole: ``intel`` is Intel's CPU runtime, not its FPGA emulator or GPU
+platforms; ``fpga`` any FPGA platform (Intel's FPGA Emulation Platform from ``foveacl[intel]``)."""
+
+ALIAS_HINT = {
+    "intel": "pip install 'foveacl[intel]' brings Intel's OpenCL CPU runtime",
+    "fpga": "pip install 'foveacl[intel]' brings Intel's FPGA Emulation Platform",
+    "oclgrind": "apt-get install oclgrind, then run under `oclgrind python ...`",
+    "pocl": "pip install pocl-binary-distribution",
+}
 
 
 @dataclass
@@ -43,6 +72,8 @@ class DeviceContext:
     retain_buffers : bool
         Never release a buffer that a command used.  Set for Oclgrind, whose shadow memory
         keeps stale "uninitialised" state in reused allocations and then reports false errors.
+    work_items : int
+        Work-items per fovea of the PE kernels launched here (:func:`pe_work_items`).
     """
 
     context: cl.Context
@@ -50,6 +81,7 @@ class DeviceContext:
     queue: cl.CommandQueue
     kernels: KernelCache = field(repr=False)
     retain_buffers: bool = False
+    work_items: int = 1
     _in_flight: list = field(default_factory=list, repr=False)
     _launch_log: list | None = field(default=None, repr=False)
 
@@ -70,10 +102,21 @@ class DeviceContext:
             self.context, properties=cl.command_queue_properties.PROFILING_ENABLE
         )
         unit = DeviceContext(
-            self.context, self.device, queue, self.kernels, retain_buffers=self.retain_buffers
+            self.context, self.device, queue, self.kernels, self.retain_buffers, self.work_items
         )
         if self.retain_buffers:  # buffers outlive the unit too: Oclgrind's shadow memory
             unit._in_flight = self._in_flight
+        return unit
+
+    def with_work_items(self, work_items: int) -> DeviceContext:
+        """The same device, queue and kernels, its PE kernels launched with ``work_items``
+        work-items per fovea (1, or a power of two up to 128; a test of both shapes)."""
+        if work_items not in (1, 2, 4, 8, 16, 32, 64, 128):
+            raise InputValueError(f"work_items: 1 or a power of two to 128, got {work_items}")
+        unit = DeviceContext(
+            self.context, self.device, self.queue, self.kernels, self.retain_buffers, work_items
+        )
+        unit._in_flight = self._in_flight
         return unit
 
     def finish(self) -> None:
@@ -117,6 +160,7 @@ class DeviceContext:
 
 
 def _platforms() -> list[cl.Platform]:
+    register_runtimes()  # before the ICD loader first reads its vendors
     try:
         platforms = cl.get_platforms()
     except cl.Error as error:  # the ICD loader reports "no platform" as an error
@@ -170,7 +214,33 @@ def select_device(spec: str | None = None) -> cl.Device:
     if spec is None:
         spec = os.environ.get("PYOPENCL_CTX") or None
     platforms = _platforms()
-    return _default_device(platforms) if spec is None else _device_by_spec(platforms, spec)
+    if spec is None:
+        return _default_device(platforms)
+    if spec.lower() in ALIASES:
+        return _device_by_alias(platforms, spec.lower())
+    return _device_by_spec(platforms, spec)
+
+
+def _alias_of(platform: cl.Platform) -> str:
+    """The :data:`ALIASES` name of a platform, ``""`` for none."""
+    name = platform.name.strip().lower()
+    for alias, (wanted, whole) in ALIASES.items():
+        if name == wanted or (not whole and wanted in name):
+            return alias
+    return ""
+
+
+def _device_by_alias(platforms: list[cl.Platform], alias: str) -> cl.Device:
+    """The first device of the first platform that ``alias`` names (PoCL: its CPU device)."""
+    for platform in platforms:
+        devices = _devices(platform)
+        if _alias_of(platform) == alias and devices:
+            cpus = [d for d in devices if d.type & cl.device_type.CPU]
+            return cpus[0] if alias == "pocl" and cpus else devices[0]
+    there = ", ".join(p.name.strip() for p in platforms)
+    raise NoOpenCLPlatformError(
+        f"no OpenCL platform is {alias!r} (platforms: {there}); {ALIAS_HINT[alias]}"
+    )
 
 
 def _default_device(platforms: list[cl.Platform]) -> cl.Device:
@@ -229,8 +299,17 @@ def open_device(spec: str | None = None) -> DeviceContext:
         queue = cl.CommandQueue(context, properties=cl.command_queue_properties.PROFILING_ENABLE)
         kernels = KernelCache(context, device_defines(device))
         simulator = "oclgrind" in device.platform.name.lower()
-        _opened[key] = DeviceContext(context, device, queue, kernels, retain_buffers=simulator)
+        _opened[key] = DeviceContext(
+            context, device, queue, kernels, simulator, pe_work_items(device)
+        )
     return _opened[key]
+
+
+def pe_work_items(device: cl.Device) -> int:
+    """Work-items per fovea of the PE kernels on ``device``: :data:`GPU_WORK_ITEMS` on a GPU that
+    allows work-groups of that size, else 1 (CPUs, FPGAs and their emulators)."""
+    is_gpu = device.type & cl.device_type.GPU
+    return GPU_WORK_ITEMS if is_gpu and device.max_work_group_size >= GPU_WORK_ITEMS else 1
 
 
 def default_device() -> DeviceContext:
@@ -243,6 +322,7 @@ class DeviceInfo:
     """What ``foveacl devices`` prints about one device."""
 
     spec: str
+    alias: str
     platform: str
     name: str
     kind: str
@@ -283,6 +363,7 @@ def list_devices() -> list[DeviceInfo]:
             found.append(
                 DeviceInfo(
                     spec=f"{p_index}:{d_index}",
+                    alias=_alias_of(platform),
                     platform=platform.name.strip(),
                     name=device.name.strip(),
                     kind=_kind(device.type),

@@ -26,6 +26,10 @@ BASE_OPTIONS = (
 dimensions the kernels share with the host (:func:`foveacl.machine.dimensions.kernel_defines`)."""
 
 
+INTEL_PROFILE = "-DFOVEACL_PROFILE_INTEL"
+"""The Intel FPGA profile of ``kernels/common/foveacl.h`` (its loop pragmas and attributes)."""
+
+
 def kernel_root() -> Path:
     """The folder holding ``common/``, ``gray/``, ``binary/`` and the other units' sources.
 
@@ -50,10 +54,15 @@ def device_defines(device: cl.Device) -> tuple[str, ...]:
     Oclgrind (the validation simulator) gets ``-DFOVEACL_LIBRARY_SHUFFLE`` (lane moves through the
     shuffle2() builtin, which its uninitialised-value checker handles) and ``-cl-opt-disable``
     (its interpreter lacks LLVM intrinsics such as llvm.abs and llvm.fshl that optimisation
-    creates).
+    creates).  An Intel FPGA platform (the FPGA Emulation Platform of ``foveacl[intel]``, or a
+    board) gets ``-DFOVEACL_PROFILE_INTEL``: its front end knows the Intel FPGA loop pragmas and
+    attributes, rejects one on the wrong statement and warns of an unknown one.
     """
-    if "oclgrind" in device.platform.name.lower():
+    platform = device.platform.name.lower()
+    if "oclgrind" in platform:
         return ("-DFOVEACL_LIBRARY_SHUFFLE=1", "-cl-opt-disable")
+    if "intel" in platform and "fpga" in platform:
+        return (INTEL_PROFILE,)
     return ()
 
 
@@ -72,6 +81,7 @@ class KernelCache:
         self._device_defines = device_defines
         self._programs: dict[tuple[str, tuple[str, ...], str], cl.Program] = {}
         self._kernels: dict[tuple[str, tuple[str, ...], str, str], cl.Kernel] = {}
+        self._widths: dict[int, int] = {}
 
     def program(
         self, kernel_file: str, defines: tuple[str, ...] = (), prelude: str = ""
@@ -115,3 +125,12 @@ class KernelCache:
         if key not in self._kernels:
             self._kernels[key] = cl.Kernel(self.program(kernel_file, defines, prelude), name)
         return self._kernels[key]
+
+    def work_group_width(self, kernel: cl.Kernel) -> int:
+        """The work-items per work-group ``kernel`` requires (its ``reqd_work_group_size``)."""
+        if id(kernel) not in self._widths:
+            size = kernel.get_work_group_info(
+                cl.kernel_work_group_info.COMPILE_WORK_GROUP_SIZE, self._context.devices[0]
+            )
+            self._widths[id(kernel)] = int(size[0]) or 1
+        return self._widths[id(kernel)]

@@ -1,4 +1,5 @@
-"""Enqueueing a fovea kernel: one work-group of one work-item per fovea."""
+"""Enqueueing a fovea kernel: one work-group per fovea, of the work-items the kernel was built for
+(one, or a PE kernel's NDRange lanes: ``-DFOVEACL_WORK_ITEMS``, see :func:`work_items_defines`)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,12 @@ FLAGS_DEFINE = ("-DFOVEACL_FLAGS=1",)
 """Build option that synthesises the status lines (white, black, change) into binary kernels."""
 
 
+def work_items_defines(work_items: int) -> tuple[str, ...]:
+    """Build options of a PE kernel with ``work_items`` work-items per fovea (none for one: the
+    single work-item kernel)."""
+    return (f"-DFOVEACL_WORK_ITEMS={work_items}",) if work_items > 1 else ()
+
+
 def launch(
     device: DeviceContext,
     kernel: KernelName,
@@ -24,7 +31,8 @@ def launch(
     active: FoveaList | None = None,
     prelude: str = "",
 ) -> cl.Event | None:
-    """Enqueue ``kernel`` over ``count`` foveas: global size (count,), local size (1,).
+    """Enqueue ``kernel`` over ``count`` foveas: global size (count * W,), local size (W,), W
+    the work-group size the kernel was built for (``reqd_work_group_size``).
 
     Parameters
     ----------
@@ -54,8 +62,9 @@ def launch(
             return None
         defines, args, count = (*defines, FOVEA_LIST_DEFINE), (*args, active.buffer), len(active)
     knl = device.kernels.kernel(kernel[0], kernel[1], defines, prelude)
+    width = device.kernels.work_group_width(knl)
     knl.set_args(*[_kernel_arg(a) for a in args])
-    event = cl.enqueue_nd_range_kernel(device.queue, knl, (count,), (1,))
+    event = cl.enqueue_nd_range_kernel(device.queue, knl, (count * width,), (width,))
     device.hold(*args)
     device.log_launch(kernel[1], event)
     return event

@@ -5,6 +5,7 @@
  *                                                         cv2.MORPH_CROSS, (3, 3)))
  * Border: outside pixels read as 0, i.e. they do not take part (cv2's default border value).
  * Work-group: (1, 1, 1), one fovea.
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "binary/window3x3.h"
 

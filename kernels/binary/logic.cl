@@ -2,6 +2,7 @@
  * Binary processor PEs "AND", "OR", "XOR" (two inputs, one output) and "NOT".
  * Pointwise: no neighbourhood, no border.  Work-group: (1, 1, 1), one fovea.
  * Reference: NumPy's &, |, ^, ~ on bool arrays (cv2.bitwise_*).
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "binary/pointwise.h"
 

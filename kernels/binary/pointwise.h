@@ -9,12 +9,13 @@
 
 /*
  * Applies EXPR, an expression of x = A[i] and y = B[i], to the 32 beats of one fovea (global or
- * local memory), accumulating the output's status into *STATUS when WITH_STATUS.  A statement.
+ * local memory; lane FCL_LANE() takes every FCL_LANES-th beat), accumulating the output's status
+ * into *STATUS when WITH_STATUS.  A statement.
  */
 #define BIN_POINTWISE_SWEEP(A, B, DST, EXPR, WITH_STATUS, STATUS)                                   \
     {                                                                                               \
         FCL_PIPELINE                                                                                \
-        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+        for (int fcl_i = FCL_LANE(); fcl_i < BIN_BEATS_PER_FOVEA; fcl_i += FCL_LANES) {             \
             const bin_beat_t x = (A)[fcl_i], y = (B)[fcl_i];                                        \
             const bin_beat_t fcl_out = (EXPR);                                                      \
             if (WITH_STATUS) fcl_status_beat((STATUS), fcl_out, (DST)[fcl_i]);                      \

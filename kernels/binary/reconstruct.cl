@@ -12,6 +12,7 @@
  * not a truncation.
  *
  * Border: outside pixels are 0 (they are never part of the mask).  Work-group: (1, 1, 1), one fovea.
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "common/foveacl.h"
 
@@ -74,7 +75,7 @@ inline bin_beat_t bin_rows_beat(__local const bin_row_t *rows, const int i) {
 #define BIN_LOAD_ROWS(MARKER, MASK)                                                                 \
     {                                                                                               \
         FCL_PIPELINE                                                                                \
-        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+        for (int fcl_i = FCL_LANE(); fcl_i < BIN_BEATS_PER_FOVEA; fcl_i += FCL_LANES) {             \
             const bin_beat_t fcl_m = (MASK)[fcl_i], fcl_g = (MARKER)[fcl_i] & fcl_m;                \
             const int fcl_y = fcl_i * BIN_ROWS_PER_BEAT;                                            \
             fcl_limit[fcl_y] = fcl_m.s01;                                                           \
@@ -92,17 +93,20 @@ inline bin_beat_t bin_rows_beat(__local const bin_row_t *rows, const int i) {
 #define BIN_STORE_ROWS(DST, WITH_STATUS, STATUS)                                                    \
     {                                                                                               \
         FCL_PIPELINE                                                                                \
-        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+        for (int fcl_i = FCL_LANE(); fcl_i < BIN_BEATS_PER_FOVEA; fcl_i += FCL_LANES) {             \
             const bin_beat_t fcl_beat = bin_rows_beat(fcl_grown, fcl_i);                            \
             if (WITH_STATUS) fcl_status_beat((STATUS), fcl_beat, (DST)[fcl_i]);                     \
             (DST)[fcl_i] = fcl_beat;                                                                \
         }                                                                                           \
     }
 
+/* the lanes load and store their beats; lane 0 grows the whole fovea between (foveacl.h) */
 #define PE_binary_reconstruct(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                            \
     {                                                                                               \
         BIN_LOAD_ROWS(A, B)                                                                         \
-        bin_reconstruct_rows(fcl_grown, fcl_limit);                                                 \
+        FCL_LANE_BARRIER();                                                                         \
+        if (FCL_LANE() == 0) bin_reconstruct_rows(fcl_grown, fcl_limit);                            \
+        FCL_LANE_BARRIER();                                                                         \
         BIN_STORE_ROWS(DST, WITH_STATUS, STATUS)                                                    \
     }
 

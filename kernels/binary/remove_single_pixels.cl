@@ -3,6 +3,7 @@
  * white.  Reference: x & (cv2.filter2D(x, -1, ring, borderType=BORDER_CONSTANT) > 0), ring = the 3x3
  * ones with a zero centre.
  * Border: outside pixels read as 0.  Work-group: (1, 1, 1), one fovea.
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "binary/window3x3.h"
 

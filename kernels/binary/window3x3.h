@@ -52,17 +52,24 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
  *                            and the centre row's own west, centre and east pixels.
  * SRC and DST point at the fovea's first beat (global or local memory); FILL (0UL or ~0UL) is the
  * border value.  The line buffer is three beats of registers.  When WITH_STATUS, the output's
- * status is accumulated into *STATUS (an fcl_status_t).  A statement.
+ * status is accumulated into *STATUS (an fcl_status_t).  Lane FCL_LANE() sweeps a band of
+ * BIN_BAND_BEATS beats, its line buffer primed with the beat above the band (the outside for the
+ * first band: the same value the border gives).  A statement.
  */
+#define BIN_BEAT_LANES FCL_SHARING_LANES(BIN_BEATS_PER_FOVEA)
+#define BIN_BAND_BEATS (BIN_BEATS_PER_FOVEA / BIN_BEAT_LANES)
 #define BIN_WINDOW_SWEEP(SRC, DST, FILL, ROW_PE, OUT_PE, WITH_STATUS, STATUS)                       \
-    {                                                                                               \
+    if (FCL_LANE() < BIN_BEAT_LANES) {                                                              \
         const bin_beat_t fcl_outside = (bin_beat_t)(FILL);                                          \
-        bin_beat_t fcl_c = (SRC)[0];                                                                \
+        const int fcl_first = FCL_LANE() * BIN_BAND_BEATS;                                          \
+        const bin_beat_t fcl_p = fcl_first > 0 ? (SRC)[fcl_first - 1] : fcl_outside;                \
+        bin_beat_t fcl_c = (SRC)[fcl_first];                                                        \
         bin_beat_t fcl_w = bin_shift_west(fcl_c, FILL), fcl_e = bin_shift_east(fcl_c, FILL);        \
         bin_beat_t fcl_h = ROW_PE(fcl_w, fcl_c, fcl_e);                                             \
-        bin_beat_t fcl_h_above = ROW_PE(fcl_outside, fcl_outside, fcl_outside);                     \
+        bin_beat_t fcl_h_above =                                                                    \
+            ROW_PE(bin_shift_west(fcl_p, FILL), fcl_p, bin_shift_east(fcl_p, FILL));                \
         FCL_PIPELINE                                                                                \
-        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+        for (int fcl_i = fcl_first; fcl_i < fcl_first + BIN_BAND_BEATS; ++fcl_i) {                  \
             const bin_beat_t fcl_c_next =                                                           \
                 fcl_i + 1 < BIN_BEATS_PER_FOVEA ? (SRC)[fcl_i + 1] : fcl_outside;                   \
             const bin_beat_t fcl_w_next = bin_shift_west(fcl_c_next, FILL);                         \

@@ -8,12 +8,22 @@
  *   - the binary processor does the same with 128-bit rows: a linear array of 128 one-bit PEs
  *     computes a whole row per clock.
  *
- * Every kernel in this suite is therefore a *single work-item kernel*: one work-group of exactly one
- * work-item processes one fovea, sweeping its rows in a loop with fixed bounds.  That is the style
- * that FPGA OpenCL compilers (AMD Vitis, Intel FPGA SDK) pipeline best, and on a CPU device (PoCL) it
- * lets the compiler keep the line buffer in vector registers and L1.  The launch is always
- * global = (N), local = (1): work-group g is fovea g (for the full-frame preprocessor, band g of
+ * Every kernel in this suite is therefore, by default, a *single work-item kernel*: one work-group of
+ * exactly one work-item processes one fovea, sweeping its rows in a loop with fixed bounds.  That is
+ * the style that FPGA OpenCL compilers (AMD Vitis, Intel FPGA SDK) pipeline best, and on a CPU
+ * device (PoCL) it lets the compiler keep the line buffer in vector registers and L1.  The launch
+ * is global = (N), local = (1): work-group g is fovea g (for the full-frame preprocessor, band g of
  * 32 rows; see preproc/frame.h).
+ *
+ * Work-item shape of the PE kernels.  Built with -DFOVEACL_WORK_ITEMS=W (W a power of two up to
+ * 128; the host passes 128 on GPUs), a processing-element kernel is an NDRange kernel instead:
+ * work-group g of W work-items ("lanes") is still fovea g, launched as global = (N * W),
+ * local = (W).  Every sweep hands lane FCL_LANE() its share of the fovea with fixed bounds (gray:
+ * strips x bands of rows, one row of 16 pixels per lane at W = 128; binary: beats of four rows),
+ * the lanes' status words are reduced in local memory, and a PE that needs the whole fovea at
+ * once (reconstruction) meets at FCL_LANE_BARRIER().  Each output pixel is computed by the same
+ * arithmetic in either shape, so the bits are the same (validation/test_work_items.py).  The fused
+ * interpreter and the other kernels are single work-item kernels always.
  *
  * Portability profiles.  The pragmas an HLS compiler needs are macros that expand to nothing on
  * ordinary OpenCL devices (PoCL, GPUs):
@@ -62,6 +72,25 @@
 
 /* one work-group = one work-item = one fovea (see the header comment) */
 #define FCL_FOVEA_KERNEL __kernel __attribute__((reqd_work_group_size(1, 1, 1)))
+
+/* the PE kernels' shape: FOVEACL_WORK_ITEMS lanes per fovea (see the header comment) */
+#ifndef FOVEACL_WORK_ITEMS
+#define FOVEACL_WORK_ITEMS 1
+#endif
+#if FOVEACL_WORK_ITEMS < 1 || FOVEACL_WORK_ITEMS > 128 || (FOVEACL_WORK_ITEMS & (FOVEACL_WORK_ITEMS - 1))
+#error "FOVEACL_WORK_ITEMS: 1, or a power of two up to 128"
+#endif
+#define FCL_LANES FOVEACL_WORK_ITEMS
+#define FCL_PE_WORK_GROUP __kernel __attribute__((reqd_work_group_size(FCL_LANES, 1, 1)))
+#if FCL_LANES > 1
+#define FCL_LANE() ((int)get_local_id(0))
+#define FCL_LANE_BARRIER() barrier(CLK_LOCAL_MEM_FENCE)
+#else
+#define FCL_LANE() 0
+#define FCL_LANE_BARRIER()
+#endif
+/* the lanes that share COUNT items, each taking COUNT / that many (COUNT a power of two) */
+#define FCL_SHARING_LANES(COUNT) (FCL_LANES < (COUNT) ? FCL_LANES : (COUNT))
 
 /*
  * Active foveas.  Built with -DFOVEACL_FOVEA_LIST=1, a processor kernel takes one more argument, the
@@ -225,6 +254,31 @@ inline uint fcl_status_word(const fcl_status_t *s) {
                           fcl_or_lanes(s->any_change));
 }
 
+/* one fovea's status word from its lanes' words: white and black where every lane's part is, a
+ * change where any lane's part changed (a lane without pixels reports white and black, no change) */
+inline uint fcl_reduce_status(__local const uint *words) {
+    uint every = FCL_FLAG_WHITE | FCL_FLAG_BLACK, any = 0u;
+    for (int k = 0; k < FCL_LANES; ++k) {
+        every &= words[k];
+        any |= words[k];
+    }
+    return every | (any & FCL_FLAG_CHANGE);
+}
+
+/* STATUS (this lane's fcl_status_t *) as the fovea's status word into *FLAG.  A statement. */
+#if FCL_LANES > 1
+#define FCL_LANE_STATUS_SCRATCH __local uint fcl_lane_status[FCL_LANES];
+#define FCL_STORE_STATUS(FLAG, STATUS)                                                              \
+    {                                                                                               \
+        fcl_lane_status[FCL_LANE()] = fcl_status_word(STATUS);                                      \
+        barrier(CLK_LOCAL_MEM_FENCE);                                                               \
+        if (FCL_LANE() == 0) *(FLAG) = fcl_reduce_status(fcl_lane_status);                          \
+    }
+#else
+#define FCL_LANE_STATUS_SCRATCH
+#define FCL_STORE_STATUS(FLAG, STATUS) *(FLAG) = fcl_status_word(STATUS);
+#endif
+
 /*
  * Processing elements.  Every PE of the two fovea processors is launched as the FPGA's instruction
  * word describes it (paper section 5.3): two source memories a and b, a target memory dst, and an
@@ -242,20 +296,22 @@ inline uint fcl_status_word(const fcl_status_t *s) {
 #define FCL_PE_KERNEL(NAME, KA, KB, KT) FCL_PE_KERNEL_WITH_SCRATCH(NAME, KA, KB, KT, )
 
 /* the same, with SCRATCH, declarations of __local memories the body uses (OpenCL allows __local
- * variables at kernel scope only) */
+ * variables at kernel scope only); the work-group is FCL_LANES work-items (the header comment) */
 #define FCL_PE_KERNEL_WITH_SCRATCH(NAME, KA, KB, KT, SCRATCH)                                       \
-    FCL_FOVEA_KERNEL void NAME(__global const FCL_SLOT_TYPE_##KA *restrict a,                       \
-                               __global const FCL_SLOT_TYPE_##KB *restrict b,                       \
-                               __global FCL_SLOT_TYPE_##KT *restrict dst,                           \
-                               __global uint *restrict flags, const float imm FCL_FOVEA_LIST_ARG) { \
+    FCL_PE_WORK_GROUP void NAME(__global const FCL_SLOT_TYPE_##KA *restrict a,                      \
+                                __global const FCL_SLOT_TYPE_##KB *restrict b,                      \
+                                __global FCL_SLOT_TYPE_##KT *restrict dst,                          \
+                                __global uint *restrict flags,                                      \
+                                const float imm FCL_FOVEA_LIST_ARG) {                               \
         SCRATCH                                                                                     \
+        FCL_LANE_STATUS_SCRATCH                                                                     \
         const size_t fcl_fovea = FCL_FOVEA();                                                       \
         fcl_status_t fcl_status;                                                                    \
         fcl_status_init(&fcl_status);                                                               \
         PE_##NAME(gray_taps, a + fcl_fovea * FCL_SLOT_STRIDE_##KA,                                  \
                   b + fcl_fovea * FCL_SLOT_STRIDE_##KB, dst + fcl_fovea * FCL_SLOT_STRIDE_##KT,     \
                   imm, FOVEACL_FLAGS, &fcl_status);                                                 \
-        if (FOVEACL_FLAGS) flags[fcl_fovea] = fcl_status_word(&fcl_status);                         \
+        if (FOVEACL_FLAGS) FCL_STORE_STATUS(flags + fcl_fovea, &fcl_status)                         \
     }
 
 #endif /* FOVEACL_H */

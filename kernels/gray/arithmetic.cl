@@ -5,6 +5,7 @@
  *   gray_add/sub/mul_imm      : a gray fovea and a scalar (the instruction's immediate)
  *   gray_abs                  : |a|
  * IEEE single precision, so the result equals NumPy's float32 arithmetic bit for bit.
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "gray/pointwise.h"
 

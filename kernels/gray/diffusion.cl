@@ -4,6 +4,7 @@
  * Reference: x + rate * cv2.filter2D(x, -1, L, borderType=cv2.BORDER_REPLICATE).
  * Border: replicate.  Work-group: (1, 1, 1), one fovea.  Immediate: rate.
  * A k-step diffusion is k launches (k instructions on the FPGA), ping-ponging two slots.
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "gray/window3x3.h"
 

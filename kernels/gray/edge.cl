@@ -13,6 +13,7 @@
  * Reference: cv2.filter2D(x, -1, EDGE_MASKS[theta], borderType=cv2.BORDER_REPLICATE).
  * Border: replicate.  Work-group: (1, 1, 1), one fovea.  Immediate: the orientation in degrees
  * (0, 45, 90 or 135; the host rejects any other value before a launch).
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "gray/window3x3.h"
 

@@ -5,6 +5,7 @@
  * Rows are summed first, as OpenCV's box filter does, and the division by 9 is correctly rounded
  * (the host builds with -cl-fp32-correctly-rounded-divide-sqrt), so integer-valued inputs (uint8
  * foveas) give OpenCV's result bit for bit.
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "gray/window3x3.h"
 

@@ -7,12 +7,13 @@
 
 #include "common/foveacl.h"
 
-/* Applies EXPR, an expression of x = A[i], y = B[i] and the scalar s, to one fovea.  A statement. */
+/* Applies EXPR, an expression of x = A[i], y = B[i] and the scalar s, to one fovea (lane
+ * FCL_LANE() takes every FCL_LANES-th vector).  A statement. */
 #define GRAY_POINTWISE_SWEEP(A, B, S, DST, EXPR)                                                    \
     {                                                                                               \
         const float s = (S);                                                                        \
         FCL_PIPELINE                                                                                \
-        for (int fcl_i = 0; fcl_i < GRAY_VECS_PER_FOVEA; ++fcl_i) {                                 \
+        for (int fcl_i = FCL_LANE(); fcl_i < GRAY_VECS_PER_FOVEA; fcl_i += FCL_LANES) {             \
             const gray_vec_t x = (A)[fcl_i], y = (B)[fcl_i];                                        \
             (DST)[fcl_i] = (EXPR);                                                                  \
         }                                                                                           \

@@ -6,6 +6,7 @@
  *                         threshold)
  * Reference: x > level (NumPy / cv2.compare with CMP_GT).  Pointwise: no border.
  * Work-group: (1, 1, 1), one fovea.  Status word per fovea in flags[] when built with FOVEACL_FLAGS.
+ * Built with -DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1), W lanes of one fovea (common/foveacl.h).
  */
 #include "common/foveacl.h"
 
@@ -33,7 +34,7 @@ inline bin_beat_t gray_beat(const ulong l0, const ulong h0, const ulong l1, cons
 #define GRAY_THRESHOLD_SWEEP(SRC, LEVEL, DST, WITH_STATUS, STATUS)                                  \
     {                                                                                               \
         FCL_PIPELINE                                                                                \
-        for (int fcl_i = 0; fcl_i < BIN_BEATS_PER_FOVEA; ++fcl_i) {                                 \
+        for (int fcl_i = FCL_LANE(); fcl_i < BIN_BEATS_PER_FOVEA; fcl_i += FCL_LANES) {             \
             const int fcl_y = fcl_i * BIN_ROWS_PER_BEAT;                                            \
             GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y, 0, fcl_l0)                                        \
             GRAY_HALF_ROW_BITS(SRC, LEVEL, fcl_y, 1, fcl_h0)                                        \

@@ -49,18 +49,26 @@ typedef struct {
 GRAY_TAPS_FUNCTION(gray_taps, __global)
 GRAY_TAPS_FUNCTION(gray_taps_local, __local)
 
+/* lanes across the strips, and rows of the band each lane sweeps down its strips (foveacl.h's
+ * work-item shape: one lane, every strip and all 128 rows; 128 lanes, one strip and 8 rows) */
+#define GRAY_STRIP_LANES FCL_SHARING_LANES(GRAY_VECS_PER_ROW)
+#define GRAY_BAND_ROWS (FOVEA_SIZE * GRAY_STRIP_LANES / FCL_LANES)
+
 /*
  * Applies PE to one fovea: SRC and DST point at its first gray vector, TAPS is gray_taps (global
- * memory) or gray_taps_local (the fused interpreter's slots).  A statement.
+ * memory) or gray_taps_local (the fused interpreter's slots).  Lane FCL_LANE() sweeps its band of
+ * rows down its strips; the window starts from the row above the band.  A statement.
  */
 #define GRAY_WINDOW_SWEEP(TAPS, SRC, DST, PE, IMM)                                                  \
     {                                                                                               \
+        const int fcl_y0 = FCL_LANE() / GRAY_STRIP_LANES * GRAY_BAND_ROWS;                          \
         FCL_PIPELINE                                                                                \
-        for (int fcl_strip = 0; fcl_strip < GRAY_VECS_PER_ROW; ++fcl_strip) {                       \
-            gray_taps_t fcl_up = TAPS((SRC), fcl_strip);                                            \
-            gray_taps_t fcl_mid = fcl_up;                                                           \
+        for (int fcl_strip = FCL_LANE() % GRAY_STRIP_LANES; fcl_strip < GRAY_VECS_PER_ROW;          \
+             fcl_strip += GRAY_STRIP_LANES) {                                                       \
+            gray_taps_t fcl_up = TAPS((SRC) + FCL_MAX(fcl_y0 - 1, 0) * GRAY_VECS_PER_ROW, fcl_strip); \
+            gray_taps_t fcl_mid = TAPS((SRC) + fcl_y0 * GRAY_VECS_PER_ROW, fcl_strip);              \
             FCL_PIPELINE                                                                            \
-            for (int fcl_y = 0; fcl_y < FOVEA_SIZE; ++fcl_y) {                                      \
+            for (int fcl_y = fcl_y0; fcl_y < fcl_y0 + GRAY_BAND_ROWS; ++fcl_y) {                    \
                 const int fcl_below = FCL_MIN(fcl_y + 1, FOVEA_SIZE - 1);                           \
                 const gray_taps_t fcl_down =                                                        \
                     TAPS((SRC) + fcl_below * GRAY_VECS_PER_ROW, fcl_strip);                         \
