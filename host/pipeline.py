@@ -94,6 +94,12 @@ class Pipeline:
     def stage_seconds(self) -> dict[str, float]:
         return {**self.detector.stage_seconds, "tracking": self.tracking_seconds}
 
+    @property
+    def soft_core(self) -> dict[str, str]:
+        """The ``foveacl`` detector's device and soft-core mode
+        (:func:`foveacl.detect.fovea.choose_mode`); empty for the baseline."""
+        return self.detector.soft_core if isinstance(self.detector, FoveaDetector) else {}
+
     def process(self, frame_number: int, frame: np.ndarray) -> FrameResult:
         """Detect and track in one frame (frame numbers from 1, increasing)."""
         detections = self.detector.detect(frame)
@@ -133,6 +139,8 @@ class SequenceResult:
         Detections before tracking, all frames.
     tracks : list of TrackReport
         Every confirmed track report, frame by frame.
+    soft_core : dict of str to str
+        The device and soft-core mode the ``foveacl`` detector ran in (:attr:`Pipeline.soft_core`).
     """
 
     rows: np.ndarray
@@ -143,6 +151,7 @@ class SequenceResult:
     fps: float
     detections: int = 0
     tracks: list[TrackReport] = field(default_factory=list)
+    soft_core: dict[str, str] = field(default_factory=dict)
 
 
 def detect_sequence(
@@ -206,6 +215,7 @@ def detect_sequence(
         fps=source.fps,
         detections=detections,
         tracks=reports,
+        soft_core=pipeline.soft_core if pipeline else {},
     )
 
 

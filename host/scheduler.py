@@ -23,9 +23,11 @@ Modes:
     (a loop's ``until``, a ``skip_black``) and at the end;
 ``fused``
     the whole program in one launch: ``kernels/softcore/fused.cl`` interprets the instruction
-    words on the device, one work-group per fovea, its slots in ``__local`` memory and its
-    loops on its own change flags (:mod:`foveacl.softcore.fused`, its dispatch generated from the
-    op registry).  Needs 292 KiB of local memory per work-group (CPU devices).
+    words on the device, one work-group per fovea, and runs its loops on its own change flags
+    (:mod:`foveacl.softcore.fused`).  It is built for the program: the slots it names, in
+    ``__local`` memory where the device has room and in global memory where not, and a dispatch
+    generated from the op registry (:mod:`foveacl.softcore.fused_plan`); so it runs within any
+    device's local memory, down to OpenCL's minimum of 32 KiB.
 
 Every binary result's white / black / change flags are computed on the device; the report holds,
 per binary slot and fovea, the flags of the last instruction that wrote it.  The modelled FPGA
@@ -53,12 +55,12 @@ from foveacl.ops.registry import REGISTRY, Registry
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext, default_device
 from foveacl.softcore.fused import MAX_LOOP_DEPTH, run_fused
+from foveacl.softcore.fused_plan import FusedPlan, plan_fused
 from foveacl.softcore.issue import IssueLoop
 from foveacl.softcore.memory import FoveaMemory, Slot
 from foveacl.softcore.report import Executed, RunReport
 
 __all__ = [
-    "FUSED_LOCAL_BYTES",
     "MODES",
     "UNITS",
     "Executed",
@@ -69,11 +71,6 @@ __all__ = [
 
 MODES = ("step", "batched", "fused")
 """Execution modes, all bit-identical in every slot and flag."""
-
-FUSED_LOCAL_BYTES = (
-    GRAY_SLOTS * GrayBatch.fovea_bytes + BINARY_SLOTS * BinaryBatch.fovea_bytes + 4096
-)
-"""Local memory the fused interpreter holds per fovea: its slots and two reconstruction rows."""
 
 UNITS = ("preprocessor", "dma", "gray", "binary")
 """The units of the paper's FPGA, each with an in-order command queue of its own (their clock
@@ -99,6 +96,9 @@ class SoftCore:
         Passes a loop may make for a fovea before the program is reported as not terminating.
     registry : Registry
         The processing elements the programs may use (default: the paper's).
+    local_memory : int, optional
+        Bytes of local memory per work-group the fused mode may use (default: the device's); less
+        keeps more slots in global memory, never changes a bit.
 
     Raises
     ------
@@ -115,6 +115,7 @@ class SoftCore:
         max_foveas: int | None = None,
         max_loop_iterations: int = MAX_LOOP_ITERATIONS,
         registry: Registry = REGISTRY,
+        local_memory: int | None = None,
     ) -> None:
         self.model = model or FpgaModel()
         self.max_loop_iterations = max_loop_iterations
@@ -127,6 +128,7 @@ class SoftCore:
             else GrayBatch.from_numpy(foveas, self.units["dma"])  # the fovea DMA
         )
         self.device = home
+        self.local_memory = local_memory or home.device.local_mem_size
         self.count = first.count
         self.memory = FoveaMemory(first, home, self.model, max_foveas)
         for queue in (self.device, self.units["dma"]):
@@ -205,10 +207,8 @@ class SoftCore:
         program = [self._bound(instruction) for instruction in program]
         loop_starts = self.check(program)
         if mode == "fused":
-            self._check_fused(program)
-            return run_fused(
-                self.memory, program, self.registry, self.model, self.max_loop_iterations
-            )
+            plan = self.fused_plan(program)
+            return run_fused(self.memory, program, plan, self.model, self.max_loop_iterations)
         loop = IssueLoop(self.memory, self.units, self.model, self.max_loop_iterations)
         return loop.run(program, loop_starts, mode)
 
@@ -222,17 +222,22 @@ class SoftCore:
             registry=self.registry,
         )  # fmt: skip
 
-    def _check_fused(self, program: list[Instruction]) -> None:
+    def fused_plan(self, program: Sequence[Instruction]) -> FusedPlan:
+        """The fused build of a checked ``program`` on this core's device: its slots and which of
+        them it keeps in local memory.
+
+        Raises
+        ------
+        InputValueError
+            The program cannot run fused: more slots than the interpreter's status words, loops
+            nested too deep, more words than constant memory holds, or PEs whose scratch memories
+            exceed the device's local memory.
+        """
+        program = list(program)
         if self.model.gray_slots > GRAY_SLOTS or self.model.binary_slots > BINARY_SLOTS:
             raise InputValueError(
                 f"mode fused: built for at most {GRAY_SLOTS} gray and {BINARY_SLOTS} "
                 "binary slots; use batched for larger fovea contexts"
-            )
-        local = self.device.device.local_mem_size
-        if local < FUSED_LOCAL_BYTES:
-            raise InputValueError(
-                f"mode fused: needs {FUSED_LOCAL_BYTES // 1024} KiB of local memory per fovea, "
-                f"{self.device.name} has {local // 1024} KiB; use batched"
             )
         depth = deepest = 0
         for instruction in program:
@@ -246,3 +251,4 @@ class SoftCore:
         limit = self.device.device.max_constant_buffer_size // 8
         if len(program) > limit:
             raise InputValueError(f"mode fused: {len(program)} instructions exceed {limit} words")
+        return plan_fused(program, self.local_memory)

@@ -8,17 +8,18 @@ import subprocess
 import pyopencl as cl
 import pytest
 
+from foveacl.isa import load_program
 from foveacl.machine.dimensions import CENTRE_SURROUND, contrast_define, kernel_defines
-from foveacl.ops.registry import REGISTRY
 from foveacl.runtime.kernel_cache import kernel_root
-from foveacl.softcore.fused import dispatch_prelude
+from foveacl.softcore.fused_plan import plan_fused
 from validation.conftest import require_tool
 
 ROOT = kernel_root()
 HOST_DEFINES = (*kernel_defines(), contrast_define(CENTRE_SURROUND))
 """What the host passes every build (the contrast mask only to contrast.cl, harmless elsewhere)."""
-PRELUDES = {"softcore/fused.cl": dispatch_prelude(REGISTRY)}
-"""Source the host generates before a kernel file: the fused interpreter's dispatch."""
+PRELUDES = {"softcore/fused.cl": plan_fused(load_program("paper"), 160 * 1024).prelude()}
+"""Source the host generates before a kernel file: the fused interpreter's dispatch, here for the
+paper program with local and global slots both."""
 KERNELS = sorted(p.relative_to(ROOT).as_posix() for p in ROOT.glob("*/*.cl"))
 PROFILES = {
     "default": [],

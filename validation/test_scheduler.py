@@ -5,12 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from foveacl import scheduler
 from foveacl.isa import Instruction, assemble, load_program
 from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget
 from foveacl.ops import reference
 from foveacl.profiling.samples import sample_foveas
 from foveacl.scheduler import MODES, NonTerminatingProgramError, SoftCore
+
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
 
 DETECT = assemble("""
 gray.local_average g0 -> g1
@@ -170,14 +171,20 @@ def test_modelled_time_counts_foveas_and_units():
     assert budget.foveas_per_frame == pytest.approx(45, abs=1)
 
 
-def test_fused_mode_needs_local_memory_for_a_fovea_context(monkeypatch):
-    core = SoftCore(np.zeros((1, 128, 128), np.float32))
-    assert scheduler.FUSED_LOCAL_BYTES == 292 * 1024
-    monkeypatch.setattr(scheduler, "FUSED_LOCAL_BYTES", 1 << 40)  # more than any device has
-    with pytest.raises(
-        ValueError, match=r"mode fused: needs 1073741824 KiB of local memory.*; use"
-    ):
-        core.run(DETECT, "fused")
+def test_fused_mode_fits_a_fovea_context_in_any_local_memory():
+    """Down to OpenCL's minimum of 32 KiB: the gray slots stay in global memory, same bits."""
+    x = sample_foveas(3, seed=2).gray
+    wide = SoftCore(x, local_memory=1 << 40)
+    assert wide.fused_plan(DETECT).local == {"g0", "g1", "g2", *(f"b{k}" for k in range(5))}
+    small = SoftCore(x, local_memory=32 * 1024)
+    plan = small.fused_plan(DETECT)
+    assert plan.local == {f"b{k}" for k in range(5)} and plan.local_bytes <= 31 * 1024
+    report = small.run(DETECT, "fused")
+    assert report.fused_memory.endswith("global: g0 g1 g2")
+    wide.run(DETECT, "fused")
+    np.testing.assert_array_equal(small.slot("b4").to_numpy(), wide.slot("b4").to_numpy())
+    with pytest.raises(ValueError, match=r"mode fused: the program's PEs need 4224 bytes.*batched"):
+        SoftCore(x, local_memory=4096).run(DETECT, "fused")
 
 
 def test_fused_mode_limits():

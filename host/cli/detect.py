@@ -169,6 +169,7 @@ def _report(
         "seconds": seconds,
         "frames_per_second": frames_done / seconds if seconds else None,
         "stage_seconds": result.stage_seconds if result else {},
+        "soft_core": result.soft_core if result else {},
         "stopped": failure,
     }
 

@@ -6,7 +6,8 @@ Per frame (paper sections 4.3 and 5; the unit that does each step in brackets):
    candidate tiles, fovea placement, the K best foveas cut out [dma];
 2. the fovea program ``host/programs/detect.fovea`` [gray, binary], fused by default: local
    background, residues of either polarity, thresholds at ``contrast``, then binary morphology that
-   keeps the small singular objects and drops large ones and the fragments beside them;
+   keeps the small singular objects and drops large ones and the fragments beside them (the
+   soft-core mode as :func:`choose_mode` resolves ``mode`` for the device);
 3. the objects of the program's result, labelled per fovea (8-connected) on the host [soft core];
 4. the cloud-edge test [dma]: :func:`foveacl.detect.cloud_edge.ring_probe` on a circle around each
 object,
@@ -32,11 +33,44 @@ from foveacl.detect.params import FoveaParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import Instruction, load_program
-from foveacl.runtime.device import DeviceContext
+from foveacl.runtime.device import DeviceContext, default_device
 from foveacl.scheduler import MODES, SoftCore
+from foveacl.softcore.fused_plan import plan_fused
 
 STAGES = ("preprocess", "fovea_program", "labelling", "cloud_edge")
 """Stages whose seconds :class:`FoveaDetector` accumulates, in the order they run."""
+
+DETECTOR_MODES = (*MODES, "auto")
+"""The ``mode`` parameter: a soft-core mode, or ``auto`` for the fastest one of the device."""
+
+
+def choose_mode(mode: str, device: DeviceContext, program: list[Instruction]) -> dict[str, str]:
+    """The soft-core mode the detector runs ``program`` in on ``device``, and why.
+
+    ``auto`` is the fastest mode the device supports: ``fused`` (one launch a frame) where the
+    PE kernels are single work-items (CPUs, FPGAs), ``batched`` where they are NDRange
+    work-groups (GPUs, whose fused interpreter would be one work-item a fovea).  ``fused`` falls
+    back to ``batched`` where the program's build does not fit the local memory; so the detector
+    never fails for want of it.
+
+    Returns
+    -------
+    dict
+        ``device``, ``mode``, ``work_items`` (the PE kernels' work-items per fovea) and
+        ``fused_memory`` (the fused build's local memory and slot placement, or why not fused).
+    """
+    chosen, memory = mode, ""
+    if mode == "auto":
+        chosen = "fused" if device.work_items == 1 else "batched"
+    if chosen == "fused":
+        try:
+            memory = plan_fused(program, device.device.local_mem_size).describe()
+        except InputValueError as error:
+            chosen, memory = "batched", str(error)
+    return {
+        "device": device.name, "mode": chosen, "work_items": str(device.work_items),
+        "fused_memory": memory,
+    }  # fmt: skip
 
 
 class FoveaDetector:
@@ -67,8 +101,10 @@ class FoveaDetector:
         p = self.params
         if not p.band_low <= p.band_high:
             raise InputValueError(f"band_low: {p.band_low} exceeds band_high {p.band_high}")
-        if p.mode not in MODES:
-            raise InputValueError(f"mode: expected one of {', '.join(MODES)}, got {p.mode!r}")
+        if p.mode not in DETECTOR_MODES:
+            raise InputValueError(
+                f"mode: expected one of {', '.join(DETECTOR_MODES)}, got {p.mode!r}"
+            )
         self.program = _with_threshold(load_program(p.program), p.contrast)
         self.preprocessor = Preprocessor(
             width, height, a=p.a, g=p.g, max_foveas=p.max_foveas,
@@ -81,6 +117,8 @@ class FoveaDetector:
                 f"detector's objects; it writes {self.result_slot!r}"
             )
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
+        self.soft_core = choose_mode(p.mode, device or default_device(), self.program)
+        """What :func:`choose_mode` chose: the mode every frame's fovea program runs in."""
 
     def detect(self, frame: np.ndarray) -> list[Detection]:
         """The detections of one gray frame.
@@ -97,7 +135,7 @@ class FoveaDetector:
         if candidates.batch is None:
             return []
         core = SoftCore(candidates.batch)
-        core.run(self.program, self.params.mode)
+        core.run(self.program, self.soft_core["mode"])
         objects = core.slot(self.result_slot).to_numpy()
         clock = self._lap("fovea_program", clock)
         probes, boxes = self._label(objects, candidates.foveas)

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from foveacl.errors import InputTypeError, InputValueError
-from foveacl.machine.dimensions import EDGE_ORIENTATIONS
+from foveacl.machine.dimensions import EDGE_ORIENTATIONS, FOVEA
 from foveacl.ops import reference
 from foveacl.runtime.checks import finite_scalar
 
@@ -104,6 +104,8 @@ class ProcessingElement:
     scratch : str
         The kernel file's macro that declares the ``__local`` memories its body uses (the fused
         interpreter declares them too), ``""`` for none.
+    scratch_bytes : int
+        The bytes of local memory those declarations take (the fused build's budget counts them).
     api : str
         How the op API calls it, where not ``mnemonic`` (``binary.erode(cross)`` for
         ``binary.erode_cross``): the name of its row in the op table.
@@ -120,6 +122,7 @@ class ProcessingElement:
     exact: bool = True
     iterative: bool = False
     scratch: str = ""
+    scratch_bytes: int = 0
     api: str = ""
 
     @property
@@ -266,7 +269,8 @@ REGISTRY = Registry(
         _binary("remove_single_pixels", 4, "b", "remove_single_pixels.cl",
                 reference=reference.fovea_remove_single_pixels),
         _binary("reconstruct", 5, "bb", "reconstruct.cl", reference=reference.fovea_reconstruct,
-                iterative=True, scratch="BIN_RECONSTRUCT_SCRATCH"),
+                iterative=True, scratch="BIN_RECONSTRUCT_SCRATCH",
+                scratch_bytes=2 * FOVEA * FOVEA // 8),
         _binary("and", 6, "bb", "logic.cl", reference=reference.fovea_and, api="binary.logic_and"),
         _binary("or", 7, "bb", "logic.cl", reference=reference.fovea_or, api="binary.logic_or"),
         _binary("xor", 8, "bb", "logic.cl", reference=reference.fovea_xor, api="binary.logic_xor"),

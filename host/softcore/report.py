@@ -44,6 +44,9 @@ class RunReport:
     interrupts : list of (int, float)
         The completion interrupts the units raised: (index into ``steps``, seconds from the start
         of the run).
+    fused_memory : str
+        Fused mode: the local memory of its build and which slots it keeps local and global
+        (:meth:`foveacl.softcore.fused_plan.FusedPlan.describe`); ``""`` in the other modes.
     """
 
     mode: str
@@ -53,6 +56,7 @@ class RunReport:
     wall_seconds: float = 0.0
     kernel_seconds: dict[str, float] = field(default_factory=dict)
     interrupts: list[tuple[int, float]] = field(default_factory=list)
+    fused_memory: str = ""
 
     def fpga_seconds(self, unit: str | None = None) -> float:
         """Modelled FPGA time of the run, of one unit or of all."""
