@@ -1,4 +1,12 @@
-"""Shared fixtures: the device under test and structured test foveas."""
+"""Shared fixtures: the devices under test and structured test foveas.
+
+The suite per device, the way pyopencl's tests take ``ctx_factory``: every device test runs once
+on each device that ``FOVEACL_TEST_DEVICES`` names (comma-separated specs of
+:func:`foveacl.open_device`: ``pocl``, ``intel``, ``fpga``, ``P:D``, a name; default ``pocl``, the
+embedded device).  A device test is one that takes the ``device`` fixture, or lives in a module
+marked ``pytestmark = pytest.mark.usefixtures("on_device")``; while it runs, the device under test
+is the default device (``PYOPENCL_CTX``, which the command-line subprocesses inherit too).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +16,7 @@ import shutil
 import numpy as np
 import pytest
 
-from foveacl import default_device
+from foveacl import default_device, open_device
 
 REQUIRE_TOOLS = os.environ.get("FOVEACL_REQUIRE_TOOLS") == "1"
 """Set by .ci/run: a missing external tool (oclgrind, clang) fails its test instead of skipping."""
@@ -25,9 +33,35 @@ def require_tool(name: str) -> str:
     return path
 
 
-@pytest.fixture(scope="session")
-def device():
-    return default_device()
+TEST_DEVICES = tuple(
+    spec.strip() for spec in os.environ.get("FOVEACL_TEST_DEVICES", "pocl").split(",") if spec
+)
+"""The devices every device test runs on."""
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    if "device_spec" in metafunc.fixturenames:
+        metafunc.parametrize("device_spec", TEST_DEVICES, ids=TEST_DEVICES, scope="session")
+
+
+@pytest.fixture
+def on_device(device_spec, monkeypatch):
+    """The device under test, made the default device for the test."""
+    monkeypatch.setenv("PYOPENCL_CTX", device_spec)
+    opened = open_device(device_spec)
+    assert default_device() is opened
+    return opened
+
+
+@pytest.fixture
+def device(on_device):
+    return on_device
+
+
+def skip_unless(condition: bool, reason: str) -> None:
+    """A capability skip: ``reason`` says what the device under test lacks."""
+    if not condition:
+        pytest.skip(reason)
 
 
 @pytest.fixture

@@ -8,6 +8,8 @@ import pytest
 from foveacl import BinaryBatch, GrayBatch, binary, gray
 from foveacl.ops import reference
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 MASK = np.array([True, False, True, True, False])
 
 

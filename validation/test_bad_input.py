@@ -7,6 +7,8 @@ import pytest
 
 from foveacl import BinaryBatch, GrayBatch, binary, gray
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 GOOD_GRAY = np.zeros((2, 128, 128), np.float32)
 GOOD_BINARY = np.zeros((2, 128, 128), bool)
 

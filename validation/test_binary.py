@@ -12,6 +12,8 @@ from foveacl import BinaryBatch, binary
 from foveacl.ops import reference
 from validation.patterns import structured_binary
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 UNARY = {
     "erode": (binary.erode, reference.erode),
     "erode_cross": (

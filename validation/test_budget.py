@@ -13,6 +13,8 @@ from foveacl.machine.cycle_model import FpgaModel, Stream
 from foveacl.profiling.budget import FrameScheduler, measure_budget
 from foveacl.profiling.samples import sample_foveas
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 THREE_HD = Stream.parse("3x1920x1080@16.6")
 PAPER = load_program("paper")
 

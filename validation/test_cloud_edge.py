@@ -9,6 +9,8 @@ from foveacl.detect.cloud_edge import ring_probe
 from foveacl.frontend.frame_memory import DeviceFrame
 from foveacl.ops import reference
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 
 def probe(frame: np.ndarray, probes) -> np.ndarray:
     return ring_probe(DeviceFrame.of(frame), np.asarray(probes, np.float32))

@@ -15,6 +15,8 @@ from foveacl.frontend.rig import CameraRig
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 
 @pytest.fixture(scope="module")
 def frames(tmp_path_factory):

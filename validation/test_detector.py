@@ -13,6 +13,8 @@ from foveacl.pipeline import Pipeline, detect_sequence
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 SIZE = (256, 192)
 
 

@@ -31,7 +31,9 @@ def test_specs_by_index_and_by_name(monkeypatch):
     pocl = default_device()
     assert open_device("0:0").device == cl.get_platforms()[0].get_devices()[0]
     assert open_device("portable").device.platform == pocl.device.platform
-    assert open_device(pocl.device.name.split()[0]).device.name == open_device("0:0").device.name
+    index = cl.get_platforms().index(pocl.device.platform)  # 0 unless other runtimes load first
+    assert open_device(pocl.device.name.split()[0]).device == open_device(f"{index}:0").device
+    assert open_device("pocl") is pocl
 
 
 def test_environment_variable_is_honoured(monkeypatch):

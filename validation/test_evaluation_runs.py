@@ -23,6 +23,8 @@ from foveacl.pipeline import run_on_sequence
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 SWEEP = 'detector = "cmo"\n[params]\nmax_coast = 5\n[grid]\nthreshold = [12.0, 40.0]\n'
 PLOTS = ("detection_rate_vs_range.png", "first_detection_range.png", "tradeoff.png")
 OPENCL = (

@@ -12,6 +12,8 @@ from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.profiling.samples import drifting_cumulus_frames
 from validation.test_preprocess import sky_frame
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 
 def covers(foveas: np.ndarray, x: float, y: float) -> bool:
     return any(fx <= x < fx + w and fy <= y < fy + h for fx, fy, w, h in foveas)

@@ -13,6 +13,8 @@ from foveacl.ops import reference
 from foveacl.profiling.catalogue import FLOAT_TOLERANCE
 from validation.patterns import structured_gray
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 FILTERS = {
     "local_average": (gray.local_average, reference.local_average),
     "diffusion": (gray.diffusion, reference.diffusion),

@@ -10,6 +10,8 @@ from foveacl.frontend import preproc_kernels as preprocess
 from foveacl.frontend.frame_input import check_frame
 from foveacl.machine.dimensions import CENTRE_SURROUND, TILE
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 SIZES = [(64, 64), (37, 100), (33, 65), (1, 1), (130, 7), (480, 640)]
 
 

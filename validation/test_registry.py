@@ -18,6 +18,8 @@ from foveacl.profiling.samples import sample_foveas
 from foveacl.runtime.kernel_cache import kernel_root
 from foveacl.scheduler import MODES, SoftCore
 
+pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
+
 
 @pytest.fixture(scope="module")
 def samples():
