@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import os
 import shutil
+import warnings
 
 import numpy as np
+import pyopencl as cl
 import pytest
 
 from foveacl import default_device, open_device
@@ -44,10 +46,18 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
         metafunc.parametrize("device_spec", TEST_DEVICES, ids=TEST_DEVICES, scope="session")
 
 
+REMARKS_ONLY = r"(?s)(?!.*\bwarning\b)"
+"""Compiler output without a warning line passes (Intel's compilers remark on every build what they
+vectorised); a warning still fails the test (setup.cfg makes CompilerWarning an error)."""
+
+
 @pytest.fixture
 def on_device(device_spec, monkeypatch):
     """The device under test, made the default device for the test."""
     monkeypatch.setenv("PYOPENCL_CTX", device_spec)
+    monkeypatch.setenv("PYOPENCL_COMPILER_OUTPUT", "1")  # the log in the warning, for REMARKS_ONLY
+    # pytest restores the warning filters after each test
+    warnings.filterwarnings("ignore", REMARKS_ONLY, cl.CompilerWarning)
     opened = open_device(device_spec)
     assert default_device() is opened
     return opened

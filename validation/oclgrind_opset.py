@@ -37,10 +37,31 @@ binary.xor b3, b1 -> b4
 """)
 
 
-def fused(x: np.ndarray) -> BinaryBatch:
-    core = SoftCore(x)
+def fused(x: np.ndarray, local_memory: int | None = None) -> BinaryBatch:
+    """The fused program; with ``local_memory``, built for that much (its gray slots global)."""
+    core = SoftCore(x, local_memory=local_memory)
     core.run(FUSED, "fused")
     return core.slot("b4")
+
+
+def lanes(x: np.ndarray, a: np.ndarray, marker: np.ndarray) -> _Result:
+    """PEs in the GPU's NDRange shape (128 work-items a fovea): window, pointwise, the status
+    lines' reduction across lanes and the reconstruction's barriers."""
+    device = default_device().with_work_items(128)
+    g, p = GrayBatch.from_numpy(x, device), BinaryBatch.from_numpy(a, device)
+    m = BinaryBatch.from_numpy(marker, device)
+    eroded, flags = binary.erode(p, flags=True)
+    grown, grown_flags = binary.reconstruct(m, p, flags=True)
+    parts = [gray.local_average(g).to_numpy() > 100, gray.threshold(g, 100.0).to_numpy(),
+             eroded.to_numpy(), grown.to_numpy(), flags.black, grown_flags.change]  # fmt: skip
+    return _Result(np.concatenate([np.ravel(part) for part in parts]))
+
+
+def lanes_reference(x: np.ndarray, a: np.ndarray, marker: np.ndarray) -> np.ndarray:
+    eroded, grown = reference.erode(a), reference.reconstruct(marker, a)
+    parts = [reference.local_average(x) > 100, x > 100, eroded, grown,
+             ~eroded.any(axis=(1, 2)), (grown != 0).any(axis=(1, 2))]  # fmt: skip
+    return np.concatenate([np.ravel(part) for part in parts])
 
 
 def fused_reference(x: np.ndarray) -> np.ndarray:
@@ -144,6 +165,8 @@ def main() -> int:
             lambda: reference.ring_probe(frame, probes),
         ),
         "fused program": (lambda: fused(x), lambda: fused_reference(x)),
+        "fused program in 32 KiB": (lambda: fused(x, 32 * 1024), lambda: fused_reference(x)),
+        "NDRange lanes": (lambda: lanes(x, a, marker), lambda: lanes_reference(x, a, marker)),
         "preprocessor": (lambda: preprocessed(frame), lambda: preprocessed_reference(frame)),
         "active foveas": (
             lambda: binary.erode(p, out=BinaryBatch.from_numpy(b), active=[1], flags=True)[0],

@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import re
 import subprocess
+import warnings
 
 import pyopencl as cl
 import pytest
 
 from foveacl.isa import load_program
 from foveacl.machine.dimensions import CENTRE_SURROUND, contrast_define, kernel_defines
-from foveacl.runtime.kernel_cache import kernel_root
+from foveacl.ops.registry import REGISTRY
+from foveacl.runtime.kernel_cache import BASE_OPTIONS, INTEL_PROFILE, device_defines, kernel_root
 from foveacl.softcore.fused_plan import plan_fused
-from validation.conftest import require_tool
+from validation.conftest import require_tool, skip_unless
 
 ROOT = kernel_root()
 HOST_DEFINES = (*kernel_defines(), contrast_define(CENTRE_SURROUND))
@@ -76,11 +78,17 @@ def test_hls_profiles_expand_to_their_vendor_attributes():
     assert plain.returncode == 0 and "xcl_" not in plain.stdout and "#pragma ii" not in plain.stdout
 
 
+PE_FILES = {element.kernel_file for element in REGISTRY.kernels()}
+"""The processing elements' kernel files: built in either work-item shape (foveacl.h)."""
+
+
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_kernel_file_states_work_group_size_and_border(kernel):
     text = (ROOT / kernel).read_text()
     header = text.split("*/", 1)[0]
     assert "Work-group: (1, 1, 1)" in header, f"{kernel}: header must state its work-group size"
+    if kernel in PE_FILES:  # and the NDRange shape it builds in with -DFOVEACL_WORK_ITEMS=W
+        assert "-DFOVEACL_WORK_ITEMS=W: Work-group: (W, 1, 1)" in header, kernel
     assert re.search(r"Border|border", header), f"{kernel}: header must state its border rule"
     # the common header, directly or through a window header or the PE files it builds on
     assert re.search(r'#include "(common/foveacl\.h|(gray|binary|preproc)/\w+\.(h|cl))"', text)
@@ -105,3 +113,50 @@ def test_no_forbidden_constructs(path):
     code = re.sub(r"/\*.*?\*/", "", (ROOT / path).read_text(), flags=re.DOTALL)
     for what, pattern in FORBIDDEN.items():
         assert not pattern.search(code), f"{path}: {what}"
+
+
+def intel_fpga_build_log(device, source: str, options: tuple[str, ...] = ()) -> str:
+    """Build ``source`` on ``device`` with the Intel FPGA profile; its build log."""
+    program = cl.Program(device.context, source)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cl.CompilerWarning)
+        program.build(options=[*BASE_OPTIONS, INTEL_PROFILE, *options, f"-I{ROOT}"])
+    return program.get_build_info(device.device, cl.program_build_info.LOG)
+
+
+def require_intel_fpga(device) -> None:
+    skip_unless(
+        INTEL_PROFILE in device_defines(device.device),
+        f"{device.name} is no Intel FPGA platform; FOVEACL_TEST_DEVICES=fpga checks the Intel "
+        "profile on the FPGA emulator of foveacl[intel]",
+    )
+
+
+@pytest.mark.parametrize("variant", [(), ("-DFOVEACL_FLAGS=1", "-DFOVEACL_FOVEA_LIST=1")])
+def test_the_intel_fpga_profile_builds_without_a_warning(device, variant):
+    """What clang cannot check: Intel's FPGA front end knows its loop pragmas and attributes, warns
+    of an unknown one and rejects one on the wrong statement; every kernel builds clean."""
+    require_intel_fpga(device)
+    for kernel in KERNELS:
+        source = PRELUDES.get(kernel, "") + (ROOT / kernel).read_text()
+        defines = HOST_DEFINES[-1:] if kernel.endswith("contrast.cl") else ()
+        log = intel_fpga_build_log(device, source, (*defines, *variant))
+        warned = [line for line in log.splitlines() if re.search(r"\b(warning|error)\b", line)]
+        assert not warned, f"{kernel}: {warned}"
+
+
+def test_the_intel_fpga_front_end_catches_misplaced_hls_directives(device):
+    """Negative controls: the checks above do see a wrong attribute and a misplaced pragma."""
+    require_intel_fpga(device)
+    unknown = (
+        "__kernel void k(__global int *a) { FCL_VITIS_LOOP for (int i = 0; i < 8; ++i) a[i] = i; }"
+    )
+    log = intel_fpga_build_log(
+        device, "#define FCL_VITIS_LOOP __attribute__((xcl_pipeline_loop(1)))\n" + unknown
+    )
+    assert "warning: unknown attribute 'xcl_pipeline_loop' ignored" in log
+    misplaced = (
+        '#include "common/foveacl.h"\n__kernel void k(__global int *a) { FCL_PIPELINE a[0] = 1; }'
+    )
+    with pytest.raises(cl.RuntimeError, match="'ii' attribute only applies to"):
+        intel_fpga_build_log(device, misplaced)

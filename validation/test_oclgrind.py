@@ -33,7 +33,8 @@ queue.finish()
 def run_under_oclgrind(tmp_path: Path, *command: str) -> tuple[subprocess.CompletedProcess, str]:
     oclgrind = require_tool("oclgrind")
     log = tmp_path / "oclgrind.log"
-    # the fused interpreter holds a 292 KiB fovea context in local memory; Oclgrind's default is 32
+    # room for a fused build with every slot local (Oclgrind's default is OpenCL's minimum, 32 KiB;
+    # the opset also runs the fused program built for 32 KiB, its gray slots global)
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OCLGRIND_LOCAL_MEM_SIZE": str(1 << 20)}
     env.pop("PYOPENCL_CTX", None)
     done = subprocess.run(
