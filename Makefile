@@ -31,7 +31,7 @@ test: $(INSTALLED)
 
 bench: $(INSTALLED)
 	$(BIN)/python -m pytest bench --benchmark-json=bench/results.json
-	$(BIN)/python bench/report.py bench/results.json bench/RESULTS.md
+	$(BIN)/python -m bench.report bench/results.json bench/RESULTS.md
 
 # the detection targets: both simulator suites, ours beside the CMO baseline (about 30 minutes)
 SUITES := suites

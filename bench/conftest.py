@@ -26,3 +26,9 @@ def device_samples(count: int) -> DeviceSamples:
 @pytest.fixture(scope="session")
 def device():
     return default_device()
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The per-device benchmarks last: OpenCV's and the default device's numbers are taken before
+    the other OpenCL runtimes start their worker threads."""
+    items.sort(key=lambda item: item.module.__name__.endswith("test_devices_bench"))

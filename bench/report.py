@@ -1,6 +1,6 @@
 """Turn a pytest-benchmark JSON file into bench/RESULTS.md.
 
-Usage: python bench/report.py RESULTS.json OUTPUT.md
+Usage: python -m bench.report RESULTS.json OUTPUT.md (from the checkout's root)
 
 Every ratio is between numbers of the same run: foveacl beside OpenCV on this machine, beside the
 NumPy copy that bounds a standalone op's memory traffic, and beside the paper's FPGA as the cycle
@@ -21,6 +21,7 @@ from pathlib import Path
 import cv2
 import pyopencl as cl
 
+from bench.devices_report import render_devices
 from foveacl import default_device
 from foveacl.isa import load_program
 from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget
@@ -453,6 +454,7 @@ def main(argv: list[str]) -> int:
         render_softcore(runs, op_cost)
         + render_preprocessor(Path(argv[1]))
         + render_pipeline(Path(argv[1]))
+        + render_devices(Path(argv[1]))
         + render_evaluation(Path(argv[2]).parent / "evaluation")
     )
     Path(argv[2]).write_text(text + "\n".join(sections) + "\n")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import subprocess
+import uuid
 import warnings
 
 import pyopencl as cl
@@ -116,8 +117,9 @@ def test_no_forbidden_constructs(path):
 
 
 def intel_fpga_build_log(device, source: str, options: tuple[str, ...] = ()) -> str:
-    """Build ``source`` on ``device`` with the Intel FPGA profile; its build log."""
-    program = cl.Program(device.context, source)
+    """Build ``source`` on ``device`` with the Intel FPGA profile; its build log.  The source is
+    made unique: a build that pyopencl's binary cache returns has no front-end log to read."""
+    program = cl.Program(device.context, f"/* build {uuid.uuid4()} */\n{source}")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", cl.CompilerWarning)
         program.build(options=[*BASE_OPTIONS, INTEL_PROFILE, *options, f"-I{ROOT}"])
