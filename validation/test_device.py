@@ -16,6 +16,7 @@ from foveacl import (
     list_devices,
     open_device,
 )
+from foveacl.runtime.icd import runtime_libraries, vendors_folder
 
 
 def test_default_device_is_pocl_cpu_and_is_reused(monkeypatch):
@@ -100,3 +101,40 @@ def test_build_failure_carries_file_name_and_log(device, tmp_path, monkeypatch):
     assert raised.value.kernel_file == "broken.cl"
     assert "broken.cl" in str(raised.value) and "b" in raised.value.log
     assert "undeclared" in raised.value.log.lower() or "error" in raised.value.log.lower()
+
+
+def test_optional_runtimes_join_the_icds_the_loader_had(tmp_path, monkeypatch):
+    """A folder of .icd files: what OCL_ICD_VENDORS named before, and foveacl[intel]'s libraries."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    (tmp_path / "lib").mkdir()
+    for name in ("libintelocl.so", "libintelocl_emu.so"):
+        (tmp_path / "lib" / name).write_bytes(b"")
+    libraries = runtime_libraries(tmp_path)
+    assert set(libraries) == {"intel-cpu", "intel-fpga-emulator"}
+    theirs = tmp_path / "vendors"
+    theirs.mkdir()
+    (theirs / "nvidia.icd").write_text("libnvidia-opencl.so.1\n")
+    folder = vendors_folder(libraries, str(theirs))
+    icds = {p.name: p.read_text().strip() for p in folder.glob("*.icd")}
+    assert icds == {
+        "nvidia.icd": "libnvidia-opencl.so.1",
+        "foveacl-intel-cpu.icd": str(tmp_path / "lib" / "libintelocl.so"),
+        "foveacl-intel-fpga-emulator.icd": str(tmp_path / "lib" / "libintelocl_emu.so"),
+    }
+    assert vendors_folder(libraries, str(folder)) == folder  # a child process: the same folder
+    assert folder.parent.parent == tmp_path / "cache" / "foveacl"
+
+
+def test_optional_runtimes_are_listed_by_name():
+    if not runtime_libraries():
+        pytest.skip("foveacl[intel] is not installed: no optional runtime to list")
+    aliases = {info.alias for info in list_devices()}
+    assert {"pocl", "intel", "fpga"} <= aliases
+    assert open_device("intel").device.platform.name.strip() == "Intel(R) OpenCL"
+    assert open_device("fpga").device.type & cl.device_type.ACCELERATOR
+
+
+def test_an_alias_without_its_runtime_says_how_to_install_it(monkeypatch):
+    monkeypatch.setattr(foveacl.runtime.device, "_platforms", lambda: cl.get_platforms()[:0])
+    with pytest.raises(NoOpenCLPlatformError, match=r"no OpenCL platform is 'oclgrind'.*apt-get"):
+        open_device("oclgrind")

@@ -67,6 +67,26 @@ def cache_root() -> Path:
     return Path(base) / "foveacl"
 
 
+def vendors_folder(libraries: dict[str, Path], previous: str | None) -> Path:
+    """The vendors folder of ``previous`` (what ``OCL_ICD_VENDORS`` named) and ``libraries``.
+
+    Written once under :func:`cache_root`, named by its content, each ``.icd`` file whole (a
+    temporary file renamed), so concurrent processes share it safely.
+    """
+    icds = _previous_icds(previous)
+    named = set(icds.values())
+    icds.update({f"foveacl-{n}.icd": str(p) for n, p in libraries.items() if str(p) not in named})
+    text = "".join(f"{name}\n{line}\n" for name, line in sorted(icds.items()))
+    folder = cache_root() / "icd" / hashlib.sha256(text.encode()).hexdigest()[:16]
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, line in icds.items():
+        if not (folder / name).is_file():
+            with tempfile.NamedTemporaryFile("w", dir=folder, delete=False) as part:
+                part.write(line + "\n")
+            os.replace(part.name, folder / name)
+    return folder
+
+
 def register_runtimes() -> Path | None:
     """Make the optional runtimes of this environment visible to the ICD loader, once.
 
@@ -81,17 +101,7 @@ def register_runtimes() -> Path | None:
     libraries = runtime_libraries()
     if os.environ.get(OFF) == "0" or not libraries:
         return None
-    icds = _previous_icds(os.environ.get("OCL_ICD_VENDORS"))
-    named = set(icds.values())
-    icds.update({f"foveacl-{n}.icd": str(p) for n, p in libraries.items() if str(p) not in named})
-    text = "".join(f"{name}\n{line}\n" for name, line in sorted(icds.items()))
-    folder = cache_root() / "icd" / hashlib.sha256(text.encode()).hexdigest()[:16]
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, line in icds.items():
-        if not (folder / name).is_file():  # written whole, so a concurrent reader sees all or none
-            with tempfile.NamedTemporaryFile("w", dir=folder, delete=False) as part:
-                part.write(line + "\n")
-            os.replace(part.name, folder / name)
+    folder = vendors_folder(libraries, os.environ.get("OCL_ICD_VENDORS"))
     os.environ["OCL_ICD_VENDORS"] = str(folder)
     _registered.append(folder)
     return folder

@@ -53,6 +53,10 @@ class FusedPlan:
         Slots the program writes.
     local_bytes : int
         Local memory per work-group: local slots, scratch and the interpreter's words.
+    instructions : tuple of Instruction
+        The program the build dispatches (its distinct instructions become the switch's cases).
+    scratch : tuple of str
+        The scratch macros of the PEs it runs (``ProcessingElement.scratch``).
     """
 
     slots: tuple[str, ...]
@@ -64,16 +68,14 @@ class FusedPlan:
     scratch: tuple[str, ...]
 
     def describe(self) -> str:
-        """E.g. ``"30 KiB local: b0 b1 b2; global: g0 g1"``."""
+        """E.g. ``"30.1 KiB local: b0 b1 b2; global: g0 g1"``."""
         local = " ".join(s for s in self.slots if s in self.local) or "none"
         far = " ".join(s for s in self.slots if s not in self.local) or "none"
         return f"{self.local_bytes / 1024:.1f} KiB local: {local}; global: {far}"
 
     def operand(self, slot: str) -> str:
         """The expression a PE body gets for ``slot``: its local array or its global fovea."""
-        if slot in self.local:
-            return f"fused_{slot}"
-        return f"({slot} + {_BASE[slot[0]]})"
+        return f"fused_{slot}" if slot in self.local else self.operand_global(slot)
 
     def prelude(self) -> str:
         """The generated source put before ``kernels/softcore/fused.cl``."""
