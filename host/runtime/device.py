@@ -197,6 +197,7 @@ def select_device(spec: str | None = None) -> cl.Device:
     Parameters
     ----------
     spec : str, optional
+        A name of :data:`ALIASES` (``"pocl"``, ``"intel"``, ``"fpga"``, ``"oclgrind"``),
         ``"P:D"`` (platform and device index or name substring, as ``PYOPENCL_CTX``), ``"P"``
         (platform index or substring: its first device), or a substring of a device name.
         ``None`` reads ``PYOPENCL_CTX``; when that is unset too, PoCL's CPU device (or, without
