@@ -27,7 +27,8 @@ class FoveaParams:
     program : str
         Fovea program: a file or a built-in name.
     mode : str
-        Soft-core mode: ``fused``, ``batched`` or ``step``.
+        Soft-core mode: ``auto`` (the fastest the device supports: fused on CPUs and FPGAs,
+        batched on GPUs; the report says which), ``fused``, ``batched`` or ``step``.
     contrast : float
         Level of the program's residue thresholds, gray levels.
     min_contrast : float
@@ -58,7 +59,7 @@ class FoveaParams:
     band_high: int = 44
     max_foveas: int = 45
     program: str = "detect"
-    mode: str = "fused"
+    mode: str = "auto"
     contrast: float = 10.0
     min_contrast: float = 8.0
     max_area: int = 400
