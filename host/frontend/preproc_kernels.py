@@ -67,8 +67,8 @@ def contrast(
     target = DeviceFrame.of(frame, device)
     plane = _contrast_plane(target, check_contrast_kernel(kernel))
     out = np.empty((target.rows, target.pitch), np.int16)
-    cl.enqueue_copy(target.device.queue, out, plane)
-    target.device.commands_completed()
+    with target.device.blocking_transfer():
+        cl.enqueue_copy(target.device.queue, out, plane)
     return out[: target.height, : target.width]
 
 
@@ -196,8 +196,8 @@ def _candidate_mask(
     )
     words = np.empty((frame.rows, strips), np.uint16)
     tile_counts = np.empty((frame.bands, tiles_x), np.uint32)
-    cl.enqueue_copy(device.queue, words, mask)
-    cl.enqueue_copy(device.queue, tile_counts, counts)
-    device.commands_completed()
+    with device.blocking_transfer():
+        cl.enqueue_copy(device.queue, words, mask)
+        cl.enqueue_copy(device.queue, tile_counts, counts)
     tiles = (-(-frame.height // TILE), -(-frame.width // TILE))
     return CandidateMask(words, frame.width, frame.height, tile_counts[: tiles[0], : tiles[1]])

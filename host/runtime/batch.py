@@ -4,15 +4,25 @@ A :class:`GrayBatch` is N gray foveas (float32, 64 KiB each); a :class:`BinaryBa
 foveas packed 128 bits a row (2 KiB each: row = 4 little-endian uint32 words, word k bit b is
 column 32k + b).  Ops accept and return batches, so chains of ops never leave the device;
 ``to_numpy()`` waits for the device and copies back.
+
+A batch holds its device memory until :meth:`~_Batch.release` (or the end of a ``with`` block,
+or garbage collection); any use after ``release()`` raises
+:class:`~foveacl.errors.InputValueError`.  Release through the batch, never through
+``batch.buffer.release()``: pyopencl cannot tell a released buffer from a live one.
+
+Threads may read one batch at once (as an operand); two threads writing one batch (``out=``)
+race, as two writers of one memory do.
 """
 
 from __future__ import annotations
+
+from types import TracebackType
 
 import numpy as np
 import pyopencl as cl
 
 from foveacl.errors import InputValueError
-from foveacl.runtime.checks import FOVEA, binary_array, gray_array
+from foveacl.runtime.checks import FOVEA, binary_array, gray_array, whole_number
 from foveacl.runtime.device import DeviceContext, default_device
 from foveacl.runtime.launch import launch
 
@@ -27,22 +37,65 @@ class _Batch:
     fovea_bytes: int
 
     def __init__(self, device: DeviceContext, buffer: cl.Buffer, count: int) -> None:
-        if count < 1:
-            raise InputValueError(f"count: a batch holds at least one fovea, got {count}")
+        count = _fovea_count(count)
         if buffer.size < count * self.fovea_bytes:
             raise InputValueError(
                 f"buffer: {buffer.size} bytes cannot hold {count} foveas of "
                 f"{self.fovea_bytes} bytes"
             )
         self.device = device
-        self.buffer = buffer
+        self._buffer: cl.Buffer | None = buffer
         self.count = count
 
     def __len__(self) -> int:
         return self.count
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(count={self.count}, device={self.device.name!r})"
+        released = ", released" if self.released else ""
+        return f"{type(self).__name__}(count={self.count}, device={self.device.label}{released})"
+
+    @property
+    def buffer(self) -> cl.Buffer:
+        """The device memory of the foveas.
+
+        Raises
+        ------
+        InputValueError
+            The batch was released.
+        """
+        self.check_usable()
+        return self._buffer
+
+    def check_usable(self) -> None:
+        """Raise InputValueError, naming the batch, when it was released."""
+        if self._buffer is None:
+            raise InputValueError(
+                f"{type(self).__name__} of {self.count} foveas: used after release()"
+            )
+
+    @property
+    def released(self) -> bool:
+        """:meth:`release` was called."""
+        return self._buffer is None
+
+    def release(self) -> None:
+        """Give the device memory back; any later use of the batch raises InputValueError.
+
+        Commands already enqueued that use the batch still complete: the device keeps their
+        memory until they are done.  Releasing twice is allowed.
+        """
+        self._buffer = None
+
+    def __enter__(self) -> _Batch:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.release()
 
     @classmethod
     def zeros(cls, count: int, device: DeviceContext | None = None) -> _Batch:
@@ -57,11 +110,15 @@ class _Batch:
 
     @classmethod
     def _allocate(cls, count: int, device: DeviceContext | None):
+        count = _fovea_count(count)
         device = device or default_device()
-        if count < 1:
-            raise InputValueError(f"count: a batch holds at least one fovea, got {count}")
         buffer = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, count * cls.fovea_bytes)
         return cls(device, buffer, count)
+
+
+def _fovea_count(count: object) -> int:
+    """A batch's fovea count: an integer of at least 1 (InputTypeError, InputValueError)."""
+    return whole_number("count", count, 1)
 
 
 class GrayBatch(_Batch):
@@ -95,8 +152,8 @@ class GrayBatch(_Batch):
     def to_numpy(self) -> np.ndarray:
         """Wait for the device and return the pixels, float32 (N, 128, 128)."""
         out = np.empty((self.count, FOVEA, FOVEA), np.float32)
-        cl.enqueue_copy(self.device.queue, out, self.buffer)
-        self.device.commands_completed()
+        with self.device.blocking_transfer():
+            cl.enqueue_copy(self.device.queue, out, self.buffer)
         return out
 
 
@@ -142,8 +199,8 @@ class BinaryBatch(_Batch):
     def to_words(self) -> np.ndarray:
         """Wait for the device and return the packed rows, uint32 (N, 128, 4)."""
         out = np.empty((self.count, FOVEA, BINARY_WORDS_PER_ROW), np.uint32)
-        cl.enqueue_copy(self.device.queue, out, self.buffer)
-        self.device.commands_completed()
+        with self.device.blocking_transfer():
+            cl.enqueue_copy(self.device.queue, out, self.buffer)
         return out
 
     def to_numpy(self) -> np.ndarray:
@@ -152,6 +209,6 @@ class BinaryBatch(_Batch):
         staging = cl.Buffer(device.context, cl.mem_flags.WRITE_ONLY, self.count * FOVEA * FOVEA)
         launch(device, ("binary/unpack.cl", "binary_unpack"), self.count, self.buffer, staging)
         out = np.empty((self.count, FOVEA, FOVEA), np.uint8)
-        cl.enqueue_copy(device.queue, out, staging)
-        device.commands_completed()
+        with device.blocking_transfer():
+            cl.enqueue_copy(device.queue, out, staging)
         return out.view(np.bool_)

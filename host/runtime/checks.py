@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from numbers import Real
+from numbers import Integral, Real
 
 import numpy as np
 
@@ -99,3 +99,23 @@ def finite_scalar(name: str, value: object) -> float:
     if not math.isfinite(as_float):
         raise InputValueError(f"{name}: expected a finite number, got {as_float}")
     return as_float
+
+
+def whole_number(name: str, value: object, minimum: int, maximum: int | None = None) -> int:
+    """Check an integer (not a bool) in ``minimum`` .. ``maximum`` and return it as int.
+
+    Raises
+    ------
+    InputTypeError
+        Not an integer (a float such as 2.5 included).
+    InputValueError
+        Outside the range.
+    """
+    expected = f"{name}: expected an integer >= {minimum}"
+    expected += "" if maximum is None else f" and <= {maximum}"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (Integral, np.integer)):
+        raise InputTypeError(f"{expected}, got {type(value).__name__} {value!r}")
+    number = int(value)
+    if number < minimum or (maximum is not None and number > maximum):
+        raise InputValueError(f"{expected}, got {number}")
+    return number

@@ -3,13 +3,21 @@
 A :class:`DeviceContext` bundles the context, the device, one in-order command queue and the kernel
 cache of that device.  :func:`open_device` follows pyopencl's ``PYOPENCL_CTX`` convention; with no
 spec and no environment variable it opens PoCL's CPU device, the embedded default.
+
+Threads: a :class:`DeviceContext` may be shared by any number of threads.  OpenCL queues are
+thread-safe, every thread launches its own ``cl.Kernel`` objects
+(:class:`~foveacl.runtime.kernel_cache.KernelCache`), the references held for in-flight commands
+are guarded by a lock, and :meth:`DeviceContext.record_launches` records the calling thread's
+launches only.
 """
 
 from __future__ import annotations
 
 import contextlib
 import functools
+import itertools
 import os
+import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -27,6 +35,9 @@ INSTALL_HINT = (
 MAX_HELD = 4096
 """References held for in-flight commands before the host waits for the queue."""
 
+_context_numbers = itertools.count(1)
+"""Numbers of the contexts opened in this process, as messages name them."""
+
 
 @dataclass
 class DeviceContext:
@@ -43,6 +54,9 @@ class DeviceContext:
     retain_buffers : bool
         Never release a buffer that a command used.  Set for Oclgrind, whose shadow memory
         keeps stale "uninitialised" state in reused allocations and then reports false errors.
+    number : int
+        The context's number in this process (1, 2, ...), shared by its queues: two contexts on
+        one device have one :attr:`name` but different numbers.
     """
 
     context: cl.Context
@@ -50,13 +64,21 @@ class DeviceContext:
     queue: cl.CommandQueue
     kernels: KernelCache = field(repr=False)
     retain_buffers: bool = False
+    number: int = field(default_factory=lambda: next(_context_numbers))
     _in_flight: list = field(default_factory=list, repr=False)
-    _launch_log: list | None = field(default=None, repr=False)
+    _held_lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    _thread: threading.local = field(default_factory=threading.local, repr=False)
 
     @property
     def name(self) -> str:
         """``"platform / device"``, as ``foveacl devices`` prints it."""
         return f"{self.device.platform.name.strip()} / {self.device.name.strip()}"
+
+    @property
+    def label(self) -> str:
+        """The name and the context's number, as messages name a context:
+        ``'Portable Computing Language / cpu-...' (context 2)``."""
+        return f"{self.name!r} (context {self.number})"
 
     @functools.cached_property
     def unused_flags_buffer(self) -> cl.Buffer:
@@ -70,16 +92,17 @@ class DeviceContext:
             self.context, properties=cl.command_queue_properties.PROFILING_ENABLE
         )
         unit = DeviceContext(
-            self.context, self.device, queue, self.kernels, retain_buffers=self.retain_buffers
-        )
+            self.context, self.device, queue, self.kernels, retain_buffers=self.retain_buffers,
+            number=self.number,
+        )  # fmt: skip
         if self.retain_buffers:  # buffers outlive the unit too: Oclgrind's shadow memory
-            unit._in_flight = self._in_flight
+            unit._in_flight, unit._held_lock = self._in_flight, self._held_lock
         return unit
 
     def finish(self) -> None:
         """Wait until every command enqueued on this device has completed."""
-        self.queue.finish()
-        self.commands_completed()
+        with self.blocking_transfer():
+            self.queue.finish()
 
     def hold(self, *objects: object) -> None:
         """Keep the buffers of an enqueued command alive until the queue is known to be done.
@@ -88,32 +111,52 @@ class DeviceContext:
         implementation defers the free (Oclgrind 21.10 does not); holding a reference here makes
         the host safe on all of them.
         """
-        self._in_flight.extend(objects)
-        if len(self._in_flight) > MAX_HELD and not self.retain_buffers:
+        with self._held_lock:
+            self._in_flight.extend(objects)
+            too_many = len(self._in_flight) > MAX_HELD
+        if too_many and not self.retain_buffers:
             self.finish()
 
     @contextlib.contextmanager
+    def blocking_transfer(self) -> Iterator[None]:
+        """Around a command that waits for this queue (a blocking copy, ``finish``): the
+        references held for the commands enqueued before it are dropped once it returns.
+
+        Commands other threads enqueue meanwhile keep theirs: only what was held when the block
+        began is let go.
+        """
+        if self.retain_buffers:
+            yield
+            return
+        with self._held_lock:
+            earlier, self._in_flight = self._in_flight, []
+        try:
+            yield
+        except BaseException:
+            with self._held_lock:  # not known to be done: hold them again
+                self._in_flight[:0] = earlier
+            raise
+
+    @contextlib.contextmanager
     def record_launches(self) -> Iterator[list[tuple[str, cl.Event]]]:
-        """Collect (kernel name, completion event) of every launch made inside the block.
+        """Collect (kernel name, completion event) of every launch the calling thread makes
+        inside the block.
 
         The events carry OpenCL profiling times (the queue is created with profiling on), so
         :func:`device_seconds` can tell kernel time from host overhead.
         """
-        previous, self._launch_log = self._launch_log, []
+        previous = getattr(self._thread, "launch_log", None)
+        self._thread.launch_log = []
         try:
-            yield self._launch_log
+            yield self._thread.launch_log
         finally:
-            self._launch_log = previous
+            self._thread.launch_log = previous
 
     def log_launch(self, name: str, event: cl.Event) -> None:
         """Called by :func:`foveacl.runtime.launch.launch` for every enqueued kernel."""
-        if self._launch_log is not None:
-            self._launch_log.append((name, event))
-
-    def commands_completed(self) -> None:
-        """Tell the context that a blocking transfer has just waited for every earlier command."""
-        if not self.retain_buffers:
-            self._in_flight.clear()
+        log = getattr(self._thread, "launch_log", None)
+        if log is not None:
+            log.append((name, event))
 
 
 def _platforms() -> list[cl.Platform]:
@@ -202,6 +245,7 @@ def _device_by_spec(platforms: list[cl.Platform], spec: str) -> cl.Device:
 
 
 _opened: dict[int, DeviceContext] = {}
+_opening = threading.Lock()
 
 
 def open_device(spec: str | None = None) -> DeviceContext:
@@ -218,19 +262,24 @@ def open_device(spec: str | None = None) -> DeviceContext:
         Reused for every later call that names the same device, so kernels build once per device.
     """
     device = select_device(spec)
-    key = device.int_ptr
-    if key not in _opened:
-        if not device.endian_little:
-            raise NoOpenCLPlatformError(
-                f"device {device.name!r} is big-endian; foveacl's packed binary rows assume a "
-                "little-endian device"
-            )
-        context = cl.Context([device])
-        queue = cl.CommandQueue(context, properties=cl.command_queue_properties.PROFILING_ENABLE)
-        kernels = KernelCache(context, device_defines(device))
-        simulator = "oclgrind" in device.platform.name.lower()
-        _opened[key] = DeviceContext(context, device, queue, kernels, retain_buffers=simulator)
-    return _opened[key]
+    with _opening:  # two threads opening one device at once get one context
+        if device.int_ptr not in _opened:
+            _opened[device.int_ptr] = _open(device)
+        return _opened[device.int_ptr]
+
+
+def _open(device: cl.Device) -> DeviceContext:
+    """A new context, queue and kernel cache on ``device``."""
+    if not device.endian_little:
+        raise NoOpenCLPlatformError(
+            f"device {device.name!r} is big-endian; foveacl's packed binary rows assume a "
+            "little-endian device"
+        )
+    context = cl.Context([device])
+    queue = cl.CommandQueue(context, properties=cl.command_queue_properties.PROFILING_ENABLE)
+    kernels = KernelCache(context, device_defines(device))
+    simulator = "oclgrind" in device.platform.name.lower()
+    return DeviceContext(context, device, queue, kernels, retain_buffers=simulator)
 
 
 def default_device() -> DeviceContext:

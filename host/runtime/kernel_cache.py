@@ -3,11 +3,15 @@
 The sources live in ``kernels/`` of a checkout and are installed as the package ``foveacl.kernels``
 (``setup.cfg`` maps the folder), so a normal ``pip install`` ships them inside ``foveacl``.  Each
 (file, options) pair is built once per context; pyopencl's on-disk binary cache keeps builds across
-processes.  Kernels are handed out as reusable ``cl.Kernel`` objects.
+processes.  Kernels are handed out as reusable ``cl.Kernel`` objects, one set per thread: setting
+a kernel's arguments and enqueueing it are two calls, and ``clSetKernelArg`` is the one OpenCL call
+that is not thread-safe, so two threads sharing a ``cl.Kernel`` could launch each other's
+arguments.  Builds are serialised by a lock; the built programs are shared.
 """
 
 from __future__ import annotations
 
+import threading
 import warnings
 from importlib import resources
 from pathlib import Path
@@ -58,7 +62,7 @@ def device_defines(device: cl.Device) -> tuple[str, ...]:
 
 
 class KernelCache:
-    """Programs and kernels of one context, built on first use.
+    """Programs and kernels of one context, built on first use; safe to share between threads.
 
     Parameters
     ----------
@@ -71,7 +75,8 @@ class KernelCache:
         self._context = context
         self._device_defines = device_defines
         self._programs: dict[tuple[str, tuple[str, ...], str], cl.Program] = {}
-        self._kernels: dict[tuple[str, tuple[str, ...], str, str], cl.Kernel] = {}
+        self._build_lock = threading.Lock()
+        self._per_thread = threading.local()  # .kernels: this thread's cl.Kernel objects
 
     def program(
         self, kernel_file: str, defines: tuple[str, ...] = (), prelude: str = ""
@@ -93,25 +98,31 @@ class KernelCache:
             The device compiler rejected the source; the error carries its log.
         """
         key = (kernel_file, defines, prelude)
-        if key not in self._programs:
-            root = kernel_root()
-            source = prelude + (root / kernel_file).read_text()
-            options = [*BASE_OPTIONS, *self._device_defines, *defines, f"-I{root}"]
-            program = cl.Program(self._context, source)
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", cl.CompilerWarning)
-                    program.build(options=options)
-            except cl.RuntimeError as error:
-                raise KernelBuildError(kernel_file, options, str(error)) from None
-            self._programs[key] = program
-        return self._programs[key]
+        with self._build_lock:
+            if key not in self._programs:
+                self._programs[key] = self._build(kernel_file, defines, prelude)
+            return self._programs[key]
+
+    def _build(self, kernel_file: str, defines: tuple[str, ...], prelude: str) -> cl.Program:
+        root = kernel_root()
+        source = prelude + (root / kernel_file).read_text()
+        options = [*BASE_OPTIONS, *self._device_defines, *defines, f"-I{root}"]
+        program = cl.Program(self._context, source)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", cl.CompilerWarning)
+                program.build(options=options)
+        except cl.RuntimeError as error:
+            raise KernelBuildError(kernel_file, options, str(error)) from None
+        return program
 
     def kernel(
         self, kernel_file: str, name: str, defines: tuple[str, ...] = (), prelude: str = ""
     ) -> cl.Kernel:
-        """The reusable ``cl.Kernel`` ``name`` of ``kernel_file`` built with ``defines``."""
+        """The calling thread's reusable ``cl.Kernel`` ``name`` of ``kernel_file`` built with
+        ``defines``: no other thread sets its arguments between ``set_args`` and the enqueue."""
+        kernels = self._per_thread.__dict__.setdefault("kernels", {})
         key = (kernel_file, defines, prelude, name)
-        if key not in self._kernels:
-            self._kernels[key] = cl.Kernel(self.program(kernel_file, defines, prelude), name)
-        return self._kernels[key]
+        if key not in kernels:
+            kernels[key] = cl.Kernel(self.program(kernel_file, defines, prelude), name)
+        return kernels[key]

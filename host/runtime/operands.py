@@ -88,6 +88,7 @@ def resolve(
     ):
         for name, value in (operands or {}).items():
             if isinstance(value, batch_type):
+                value.check_usable()
                 batches[name] = value
             else:
                 arrays[name] = _checked_array(name, value, batch_type, check)
@@ -120,11 +121,15 @@ def _operand_device(
     if not batches:
         return device or default_device()
     batch_device = next(iter(batches.values())).device
-    if any(b.device.context != batch_device.context for b in batches.values()):
-        raise InputValueError("operands: the batches live on different devices")
+    for name, batch in batches.items():
+        if batch.device.context != batch_device.context:
+            raise InputValueError(
+                f"operands: the batches live on different devices: {name} on "
+                f"{batch.device.label}, {next(iter(batches))} on {batch_device.label}"
+            )
     if device is not None and device.context != batch_device.context:
         raise InputValueError(
-            f"device: the batches live on {batch_device.name!r}, not on {device.name!r}"
+            f"device: the batches live on {batch_device.label}, not on {device.label}"
         )
     return device or batch_device
 
@@ -165,9 +170,10 @@ def target(
         return GrayBatch.empty(operands.count, operands.device)
     if not isinstance(out, kind):
         raise InputTypeError(f"out: expected a {kind.__name__}, got {type(out).__name__}")
+    out.check_usable()
     if out.device.context != operands.device.context:
         raise InputValueError(
-            f"out: lives on {out.device.name!r}, the operands on {operands.device.name!r}"
+            f"out: lives on {out.device.label}, the operands on {operands.device.label}"
         )
     if out.count != operands.count:
         raise InputValueError(f"out: holds {out.count} foveas, the operands {operands.count}")

@@ -86,6 +86,6 @@ class StatusLines:
     def read(self) -> Flags:
         """Wait for the device and decode the flags of every fovea."""
         words = np.empty(self.count, np.uint32)
-        cl.enqueue_copy(self.device.queue, words, self.buffer)
-        self.device.commands_completed()
+        with self.device.blocking_transfer():
+            cl.enqueue_copy(self.device.queue, words, self.buffer)
         return Flags.from_words(words)
