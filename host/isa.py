@@ -45,8 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from foveacl.errors import InputValueError
-from foveacl.ops.registry import REGISTRY, UNITS, ProcessingElement, Registry
+from foveacl.errors import InputTypeError, InputValueError
+from foveacl.ops.registry import FLOAT32_MAX, REGISTRY, UNITS, ProcessingElement, Registry
 
 PROGRAMS = Path(__file__).with_name("programs")
 """Built-in programs: ``host/programs/NAME.fovea``."""
@@ -118,7 +118,6 @@ class Instruction:
         for name, value in (("source A", a), ("source B", b), ("target", self.target)):
             if not 0 <= value < 32:
                 raise InputValueError(f"{self.where()}: {name} slot {value} does not fit 5 bits")
-        imm = struct.unpack("<I", struct.pack("<f", self.immediate))[0]
         return (
             UNITS.index(op.unit) << 60
             | op.code << 54
@@ -127,8 +126,21 @@ class Instruction:
             | self.target << 39
             | int(self.repeat) << 38
             | int(self.until_no_change) << 37
-            | imm
+            | self._immediate_bits()
         )
+
+    def _immediate_bits(self) -> int:
+        """The immediate's IEEE single as 32 bits."""
+        try:
+            return struct.unpack("<I", struct.pack("<f", self.immediate))[0]
+        except OverflowError:
+            raise InputValueError(
+                f"{self.where()}: immediate {self.immediate!r} does not fit an IEEE single"
+            ) from None
+        except struct.error:
+            raise InputTypeError(
+                f"{self.where()}: immediate {self.immediate!r} is not a number"
+            ) from None
 
     @classmethod
     def decode(cls, word: int, registry: Registry = REGISTRY) -> Instruction:
@@ -136,10 +148,17 @@ class Instruction:
 
         Raises
         ------
+        InputTypeError
+            A word that is not an integer (a bool neither).
         InputValueError
             A word outside 0 .. 2**64 - 1, an unknown unit or opcode, or reserved bits set.
         """
-        if not isinstance(word, int) or not 0 <= word < 1 << 64:
+        if isinstance(word, (bool, np.bool_)) or not isinstance(word, (int, np.integer)):
+            raise InputTypeError(
+                f"word {word!r}: an instruction word is an integer, got {type(word).__name__}"
+            )
+        word = int(word)
+        if not 0 <= word < 1 << 64:
             raise InputValueError(f"word {word!r}: an instruction word is an integer of 64 bits")
         unit, code = word >> 60 & 0xF, word >> 54 & 0x3F
         op = registry.by_code(unit, code)
@@ -174,7 +193,10 @@ class Instruction:
 
 
 def _float32_text(value: float) -> str:
-    """The shortest text that assembles back to the same single-precision immediate."""
+    """The shortest text that assembles back to the same single-precision immediate (or, for a
+    value no single holds, its own text)."""
+    if not isinstance(value, (int, float, np.number)) or abs(value) > FLOAT32_MAX:
+        return repr(value)
     return np.format_float_positional(np.float32(value), unique=True, trim="-")
 
 
@@ -328,7 +350,17 @@ def encode(program: list[Instruction]) -> list[int]:
 
 
 def decode(words: list[int], registry: Registry = REGISTRY) -> list[Instruction]:
-    """The instructions of instruction words."""
+    """The instructions of instruction words.
+
+    Raises
+    ------
+    InputTypeError
+        ``words`` is not a sequence of integers.
+    InputValueError
+        A word that does not decode (see :meth:`Instruction.decode`).
+    """
+    if isinstance(words, (str, bytes)) or not hasattr(words, "__iter__"):
+        raise InputTypeError(f"words: expected a sequence of integers, got {type(words).__name__}")
     return [Instruction.decode(word, registry) for word in words]
 
 

@@ -13,6 +13,7 @@ evaluation's jobs take (a :class:`foveacl.evaluation.jobs.DetectorRunner`).
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -22,7 +23,7 @@ import numpy as np
 
 from foveacl.detect.cmo import CmoDetector
 from foveacl.detect.detection import Detection
-from foveacl.detect.fovea import FoveaDetector
+from foveacl.detect.fovea import FoveaDetector, detector_program
 from foveacl.detect.params import FoveaParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.rig import CameraRig
@@ -63,6 +64,11 @@ class Pipeline:
     ----------
     stage_seconds : dict of str to float
         Wall seconds per stage so far (the detector's stages, then ``tracking``).
+
+    Notes
+    -----
+    A pipeline holds the state of one sequence (its tracker, the preprocessor's adaptation and
+    frame memory): feed it from one thread.  Pipelines of several threads may share a device.
     """
 
     def __init__(
@@ -101,6 +107,26 @@ class Pipeline:
         tracks = self.tracker.update(frame_number, detections)
         self.tracking_seconds += time.perf_counter() - start
         return FrameResult(frame_number, detections, tracks)
+
+
+def check_detector(
+    detector: str, params: Mapping[str, object] | None, device: str | None = None
+) -> None:
+    """Check what a :class:`Pipeline` needs before its first frame: the parameters, the fovea
+    program and the OpenCL device (``foveacl``), or the CMO filter's settings (``cmo``).
+
+    Raises
+    ------
+    FoveaclError
+        An unknown detector or parameter, a value out of range, a program that does not load,
+        or a device that does not open.
+    """
+    detector_params, _tracker_params = split_params(detector, params)
+    if isinstance(detector_params, FoveaParams):
+        detector_program(detector_params)
+        open_device(device)
+    else:
+        CmoDetector.check(detector_params)
 
 
 def track_rows(tracks: list[TrackReport]) -> list[tuple[float, ...]]:
@@ -154,6 +180,7 @@ def detect_sequence(
     fps: float | None = None,
     rig: CameraRig | None = None,
     on_frame: Callable[[int, np.ndarray, FrameResult], None] | None = None,
+    stop: threading.Event | None = None,
 ) -> SequenceResult:
     """Run the pipeline over a video file or an image folder.
 
@@ -167,15 +194,20 @@ def detect_sequence(
         Frame rate; default: the video's own, or 20 for a folder (ignored for a FrameSource).
     on_frame : callable, optional
         Called as ``on_frame(number, image, result)`` after each frame (progress, overlays).
+    stop : threading.Event, optional
+        Looked at after each frame: once set, the run ends there, as if the input had ended
+        (``foveacl detect`` sets it on SIGINT and SIGTERM).
 
     Raises
     ------
     ValueError
         An unknown detector or parameter, an input that cannot be opened, or one without a usable
         frame.
+    FoveaclError
+        The device does not open (see :func:`check_detector`).
     """
     source = images if isinstance(images, FrameSource) else open_frames(images, fps)
-    split_params(detector, params)  # reject a bad parameter before the first frame is read
+    check_detector(detector, params, device)  # before the first frame is read
     pipeline: Pipeline | None = None
     rows: list[tuple[float, ...]] = []
     reports: list[TrackReport] = []
@@ -197,6 +229,8 @@ def detect_sequence(
         rows.extend(track_rows(result.tracks))
         if on_frame is not None:
             on_frame(number, image, result)
+        if stop is not None and stop.is_set():
+            break
     return SequenceResult(
         rows=np.array(rows, np.float64).reshape(-1, 10),
         frames=frames,

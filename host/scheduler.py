@@ -51,6 +51,7 @@ from foveacl.machine.cycle_model import FpgaModel
 from foveacl.machine.dimensions import BINARY_SLOTS, GRAY_SLOTS
 from foveacl.ops.registry import REGISTRY, Registry
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
+from foveacl.runtime.checks import whole_number
 from foveacl.runtime.device import DeviceContext, default_device
 from foveacl.softcore.fused import MAX_LOOP_DEPTH, run_fused
 from foveacl.softcore.issue import IssueLoop
@@ -75,6 +76,9 @@ FUSED_LOCAL_BYTES = (
 )
 """Local memory the fused interpreter holds per fovea: its slots and two reconstruction rows."""
 
+MAX_LOOP_BOUND = 2**31 - 1
+"""The largest ``max_loop_iterations``: the fused interpreter counts passes in a 32-bit int."""
+
 UNITS = ("preprocessor", "dma", "gray", "binary")
 """The units of the paper's FPGA, each with an in-order command queue of its own (their clock
 domains).  The DMA unit loads the foveas into slot g0; the full-frame preprocessor runs its
@@ -96,14 +100,22 @@ class SoftCore:
         Fovea contexts the memory holds at once; default: as many as fit in a quarter of the
         device's global memory.
     max_loop_iterations : int
-        Passes a loop may make for a fovea before the program is reported as not terminating.
+        Passes a loop may make for a fovea before the program is reported as not terminating,
+        1 to :data:`MAX_LOOP_BOUND`.
     registry : Registry
         The processing elements the programs may use (default: the paper's).
 
     Raises
     ------
     InputValueError
-        An empty batch, or more foveas than ``max_foveas``.
+        An empty batch, more foveas than ``max_foveas``, or a loop bound out of its range.
+    InputTypeError
+        A loop bound that is not an integer.
+
+    Notes
+    -----
+    A core is one fovea memory: run it from one thread at a time.  Cores of different threads
+    may share a device.
     """
 
     def __init__(
@@ -117,8 +129,12 @@ class SoftCore:
         registry: Registry = REGISTRY,
     ) -> None:
         self.model = model or FpgaModel()
-        self.max_loop_iterations = max_loop_iterations
+        self.max_loop_iterations = whole_number(
+            "max_loop_iterations", max_loop_iterations, 1, MAX_LOOP_BOUND
+        )
         self.registry = registry
+        if isinstance(foveas, GrayBatch):
+            foveas.check_usable()
         home = foveas.device if isinstance(foveas, GrayBatch) else device or default_device()
         self.units = {name: home.with_queue() for name in UNITS}
         first = (

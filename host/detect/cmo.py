@@ -37,16 +37,21 @@ class CmoDetector:
 
     def __init__(self, width: int, height: int, params: CmoParams | None = None) -> None:
         self.params = params or CmoParams()
-        if self.params.length < 3 or self.params.length % 2 == 0:
-            raise InputValueError(
-                f"length: expected an odd length of 3 or more, got {self.params.length}"
-            )
+        self.check(self.params)
         self.shape = (height, width)
         self.lines = (
             cv2.getStructuringElement(cv2.MORPH_RECT, (self.params.length, 1)),
             cv2.getStructuringElement(cv2.MORPH_RECT, (1, self.params.length)),
         )
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
+
+    @staticmethod
+    def check(params: CmoParams) -> None:
+        """Reject parameters the filter cannot use (InputValueError): an even or short length."""
+        if params.length < 3 or params.length % 2 == 0:
+            raise InputValueError(
+                f"length: expected an odd length of 3 or more, got {params.length}"
+            )
 
     def response(self, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The CMO response (uint8) and, per pixel, whether the object is dark."""

@@ -33,7 +33,7 @@ from foveacl.errors import InputValueError
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import Instruction, load_program
 from foveacl.runtime.device import DeviceContext
-from foveacl.scheduler import MODES, SoftCore
+from foveacl.scheduler import SoftCore
 
 STAGES = ("preprocess", "fovea_program", "labelling", "cloud_edge")
 """Stages whose seconds :class:`FoveaDetector` accumulates, in the order they run."""
@@ -65,21 +65,12 @@ class FoveaDetector:
     ) -> None:
         self.params = params or FoveaParams()
         p = self.params
-        if not p.band_low <= p.band_high:
-            raise InputValueError(f"band_low: {p.band_low} exceeds band_high {p.band_high}")
-        if p.mode not in MODES:
-            raise InputValueError(f"mode: expected one of {', '.join(MODES)}, got {p.mode!r}")
-        self.program = _with_threshold(load_program(p.program), p.contrast)
+        self.program = detector_program(p)
         self.preprocessor = Preprocessor(
             width, height, a=p.a, g=p.g, max_foveas=p.max_foveas,
             band=(p.band_low, p.band_high), device=device,
         )  # fmt: skip
         self.result_slot = self.program[-1].target_slot()
-        if not self.result_slot.startswith("b"):
-            raise InputValueError(
-                f"program {p.program!r}: its last instruction must write a binary slot, the "
-                f"detector's objects; it writes {self.result_slot!r}"
-            )
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
 
     def detect(self, frame: np.ndarray) -> list[Detection]:
@@ -182,6 +173,25 @@ def _merge(boxes: list[list[float]], box: list[float], gap: float) -> list[list[
         else:
             kept.append(other)
     return [*kept, box]
+
+
+def detector_program(params: FoveaParams) -> list[Instruction]:
+    """The detector's fovea program: ``params.program`` with its thresholds at ``contrast``.
+
+    Raises
+    ------
+    InputValueError
+        A program that does not load or assemble, or whose last instruction does not write a
+        binary slot (the detector's objects).
+    """
+    program = _with_threshold(load_program(params.program), params.contrast)
+    result_slot = program[-1].target_slot() if program else None
+    if not result_slot or not result_slot.startswith("b"):
+        raise InputValueError(
+            f"program {params.program!r}: its last instruction must write a binary slot, the "
+            f"detector's objects; it writes {result_slot!r}"
+        )
+    return program
 
 
 def _with_threshold(program: list[Instruction], level: float) -> list[Instruction]:

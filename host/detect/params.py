@@ -4,12 +4,50 @@
 - :class:`CmoParams`: the close-minus-open baseline (:mod:`foveacl.detect.cmo`).
 
 Plain data without OpenCL, so that parameters can be listed and checked (``foveacl detect``,
-the evaluation's sweeps) without loading a device layer.
+the evaluation's sweeps) without loading a device layer.  Every record checks its fields when
+made: each of its type (an integer for an ``int``, a finite real number for a ``float``, text for
+a ``str``; a bool is none of them), and what needs no detector to know (the soft-core mode, the
+order of the adaptation's band).  What the detector alone can tell (a program that does not
+assemble, an even CMO length) it rejects when it starts.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields
+from numbers import Integral, Real
+
+from foveacl.errors import InputTypeError, InputValueError
+
+SOFTCORE_MODES = ("step", "batched", "fused")
+"""The soft core's modes (``foveacl.scheduler.MODES``, which this module cannot import without
+OpenCL)."""
+
+_FIELD_KINDS = {
+    "int": (lambda v: isinstance(v, Integral), "an integer"),
+    "float": (lambda v: isinstance(v, Real), "a real number"),
+    "str": (lambda v: isinstance(v, str), "text"),
+}
+
+
+def check_fields(record: object) -> None:
+    """Check every field of a parameter record against its annotation (``int``, ``float``,
+    ``str``); a float must be finite.
+
+    Raises
+    ------
+    InputTypeError
+        A value of another type (a bool is neither an int nor a float).
+    InputValueError
+        A float that is NaN or infinite.
+    """
+    for field in fields(record):
+        value = getattr(record, field.name)
+        accepts, kind = _FIELD_KINDS[str(field.type)]
+        if isinstance(value, bool) or not accepts(value):
+            raise InputTypeError(f"{field.name}: expected {kind}, got {value!r}")
+        if field.type == "float" and not math.isfinite(value):
+            raise InputValueError(f"{field.name}: expected a finite number, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -65,6 +103,20 @@ class FoveaParams:
     min_snr: float = 6.0
     merge_gap: float = 4.0
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        if self.mode not in SOFTCORE_MODES:
+            raise InputValueError(
+                f"mode: expected one of {', '.join(SOFTCORE_MODES)}, got {self.mode!r}"
+            )
+        if not 0 <= self.band_low <= self.band_high:
+            raise InputValueError(
+                f"band_low: expected 0 <= band_low <= band_high, got {self.band_low} and "
+                f"{self.band_high}"
+            )
+        if self.max_foveas < 0:
+            raise InputValueError(f"max_foveas: expected 0 or more, got {self.max_foveas}")
+
 
 @dataclass(frozen=True)
 class CmoParams:
@@ -86,3 +138,6 @@ class CmoParams:
     threshold: float = 20.0
     max_area: int = 400
     max_detections: int = 20
+
+    def __post_init__(self) -> None:
+        check_fields(self)

@@ -10,10 +10,11 @@ adaptation of ``g`` (:mod:`foveacl.frontend.adaptation`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from numbers import Integral
 
 import numpy as np
 
-from foveacl.errors import InputValueError
+from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.dma import cut_out
 from foveacl.frontend.frame_input import check_frame
@@ -27,6 +28,7 @@ from foveacl.frontend.preproc_kernels import (
 )
 from foveacl.machine.dimensions import CENTRE_SURROUND
 from foveacl.runtime.batch import GrayBatch
+from foveacl.runtime.checks import finite_scalar, whole_number
 from foveacl.runtime.device import DeviceContext
 
 METHODS = ("density", "adaptive")
@@ -124,9 +126,13 @@ class Preprocessor:
         device: DeviceContext | None = None,
         dma_device: DeviceContext | None = None,
     ) -> None:
-        _check_settings(method, width, height, block, constant, max_foveas)
+        width, height, max_foveas, min_count = _check_settings(
+            method, (width, height), block, constant, (max_foveas, min_count)
+        )
+        band = _check_band(band)
         self.method = method
-        self.a = float(a)
+        self.a = finite_scalar("a", a)
+        g = finite_scalar("g", g)
         self.kernel = check_contrast_kernel(kernel)
         self.block, self.constant, self.invert = block, float(constant), bool(invert)
         self.min_count, self.max_foveas = min_count, max_foveas
@@ -172,18 +178,47 @@ class Preprocessor:
 
 
 def _check_settings(
-    method: str, width: int, height: int, block: int, constant: float, max_foveas: int
-) -> None:
-    """Reject a method, frame size, adaptive threshold or frame budget the preprocessor lacks."""
+    method: str,
+    size: tuple[int, int],
+    block: int,
+    constant: float,
+    budget: tuple[int, int],
+) -> tuple[int, int, int, int]:
+    """Reject a method, frame size, adaptive threshold or frame budget the preprocessor lacks;
+    return the width, height, max_foveas and min_count as ints.
+
+    Raises
+    ------
+    InputTypeError
+        A size or count that is not an integer, a constant that is not a number.
+    InputValueError
+        Anything out of its range, or not finite.
+    """
     if method not in METHODS:
         raise InputValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
+    width, height = size
+    if not all(isinstance(n, (Integral, np.integer)) and not isinstance(n, bool) for n in size):
+        raise InputTypeError(f"frame size: expected integers, got {width!r} x {height!r}")
     if min(width, height) < 1:
         raise InputValueError(
             f"frame size: expected a positive width and height, got {width}x{height}"
         )
-    check_adaptive(block, constant)
-    if max_foveas < 0:
-        raise InputValueError(f"max_foveas: expected 0 or more, got {max_foveas}")
+    check_adaptive(block, finite_scalar("constant", constant))
+    max_foveas = whole_number("max_foveas", budget[0], 0)
+    return int(width), int(height), max_foveas, whole_number("min_count", budget[1], 1)
+
+
+def _check_band(band: object) -> tuple[int, int]:
+    """The adaptation's target band: two integers 0 <= low <= high."""
+    if not isinstance(band, (tuple, list)) or len(band) != 2:
+        raise InputTypeError(f"band: expected (low, high), got {band!r}")
+    low, high = (
+        whole_number(f"band {end}", value, 0)
+        for end, value in zip(("low", "high"), band, strict=True)
+    )
+    if low > high:
+        raise InputValueError(f"band: expected low <= high, got ({low}, {high})")
+    return low, high
 
 
 def _centroids(found: CandidateMask, placement: Placement) -> np.ndarray:

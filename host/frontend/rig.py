@@ -12,13 +12,15 @@ fields below, and :meth:`CameraRig.single` describes one camera on its own.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass, fields
+from numbers import Integral, Real
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-from foveacl.errors import InputValueError
+from foveacl.errors import InputTypeError, InputValueError
 
 
 @dataclass(frozen=True)
@@ -49,8 +51,15 @@ class CameraRig:
     mosaic_width: int = 4650
 
     def __post_init__(self) -> None:
+        for field in fields(self):
+            _check_field(field.name, getattr(self, field.name), field.type == "int")
         if self.cameras < 1 or min(self.camera_width, self.camera_height, self.mosaic_width) < 1:
             raise InputValueError("rig: cameras and sizes must be positive")
+        if min(self.camera_fov_deg, self.vertical_fov_deg) <= 0 or self.spacing_deg < 0:
+            raise InputValueError(
+                "rig: fields of view must be positive and the spacing 0 or more, got "
+                f"{self.camera_fov_deg}, {self.vertical_fov_deg} and {self.spacing_deg} degrees"
+            )
         if self.cameras > 1 and self.spacing_deg > self.camera_fov_deg:
             raise InputValueError(
                 f"rig: cameras {self.spacing_deg} degrees apart with a {self.camera_fov_deg} "
@@ -73,8 +82,10 @@ class CameraRig:
         """
         try:
             settings = json.loads(Path(path).read_text())
-        except (OSError, json.JSONDecodeError) as error:
+        except (OSError, ValueError) as error:  # ValueError: bad JSON, or text that is not UTF-8
             raise InputValueError(f"rig: cannot read {path}: {error}") from None
+        if not isinstance(settings, dict):
+            raise InputValueError(f"rig: {path} holds no JSON object of rig fields")
         known = {f.name for f in fields(cls)}
         unknown = set(settings) - known
         if unknown:
@@ -162,6 +173,16 @@ class CameraRig:
                 cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE,
             )  # fmt: skip
         return mosaic
+
+
+def _check_field(name: str, value: object, integer: bool) -> None:
+    """A rig field: an integer, or a finite real number (a bool is neither)."""
+    kind = Integral if integer else Real
+    if isinstance(value, bool) or not isinstance(value, kind):
+        expected = "an integer" if integer else "a number"
+        raise InputTypeError(f"rig: {name}: expected {expected}, got {value!r}")
+    if not math.isfinite(value):
+        raise InputValueError(f"rig: {name}: expected a finite number, got {value!r}")
 
 
 PAPER_RIG = CameraRig()

@@ -5,7 +5,11 @@ A folder's image files (``.png``, ``.jpg``, ``.jpeg``, ``.bmp``, ``.tif``, ``.ti
 file keeps its number free.  A video is anything OpenCV's ``VideoCapture`` opens; its frames are
 numbered from 1 as decoded.
 
-What is never silent: a file that cannot be decoded, or whose size differs from the first frame's,
+The frame size is the one given (``size``), else the size most of the first
+:data:`SIZE_VOTE_FRAMES` usable frames share (the earliest of them on a tie), so that one odd
+frame at the start does not drop every good frame after it.
+
+What is never silent: a file that cannot be decoded, or whose size differs from the frames' size,
 is skipped and recorded in :attr:`FrameSource.skipped` with the reason; a video that ends before
 the frame count its container announces is recorded as truncated.  An empty folder, a video that
 cannot be opened, or a source without one usable frame is a ``ValueError``.
@@ -13,18 +17,27 @@ cannot be opened, or a source without one usable frame is a ``ValueError``.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import itertools
+import math
+from collections import Counter
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
+from numbers import Real
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-from foveacl.errors import InputValueError
+from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.frame_input import check_frame
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm")
 DEFAULT_FOLDER_FPS = 20.0
+SIZE_VOTE_FRAMES = 5
+"""Usable frames at the start of a source whose most common size is the frame size."""
+
+Decoded = tuple[int, "np.ndarray | None", "str | None"]
+"""(frame number, the checked gray frame or None, why it cannot be used or None)."""
 
 
 def image_files(folder: Path) -> list[Path]:
@@ -55,41 +68,57 @@ class FrameSource:
         container does not say).
     skipped : list of Skip
         Frames skipped so far, filled in while iterating.
+    size : (int, int) or None
+        The frame size (width, height) that was given; None: the first frames' (see the module
+        docstring).
+    files : list of Path
+        A folder's image files, in frame order (empty for a video).
     """
 
     path: Path
     fps: float
     count: int
     skipped: list[Skip] = field(default_factory=list)
-    _files: list[Path] = field(default_factory=list, repr=False)
+    size: tuple[int, int] | None = None
+    files: list[Path] = field(default_factory=list, repr=False)
 
     def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
         """Yield (frame number from 1, gray uint8 frame) for every usable frame."""
-        frames = self._folder_frames() if self._files else self._video_frames()
-        shape = None
-        for number, image, error in frames:
-            if error is None:
-                try:
-                    image = check_frame(image)
-                except ValueError as bad:
-                    error = str(bad)
-            if error is None and shape is not None and image.shape != shape:
-                error = f"size {image.shape[1]}x{image.shape[0]} differs from the first frame's "
+        frames = _checked(self._folder_frames() if self.files else self._video_frames())
+        first = _first_usable(frames, SIZE_VOTE_FRAMES)
+        shape, whose = self._frame_shape(first)
+        used = 0
+        for number, image, error in itertools.chain(first, frames):
+            if error is None and image.shape != shape:
+                error = f"size {image.shape[1]}x{image.shape[0]} differs from {whose} "
                 error += f"{shape[1]}x{shape[0]}"
             if error is not None:
                 self.skipped.append(Skip(number, error))
                 continue
-            shape = image.shape
+            used += 1
             yield number, image
-        if shape is None:
+        if not used:
             raise InputValueError(f"{self.path}: no usable frame ({self._skip_summary()})")
 
-    def _folder_frames(self) -> Iterator[tuple[int, np.ndarray | None, str | None]]:
-        for number, path in enumerate(self._files, start=1):
+    def _frame_shape(self, first: list[Decoded]) -> tuple[tuple[int, int] | None, str]:
+        """The frames' (height, width), and how the messages name it."""
+        if self.size is not None:
+            return (self.size[1], self.size[0]), "the given size"
+        shapes = [image.shape for _number, image, error in first if error is None]
+        if not shapes:
+            return None, "the frames' size"
+        votes = Counter(shapes)
+        shape = max(votes, key=lambda s: (votes[s], -shapes.index(s)))
+        if shape == shapes[0]:
+            return shape, "the first frame's"
+        return shape, f"the size of {votes[shape]} of the first {len(shapes)} frames,"
+
+    def _folder_frames(self) -> Iterator[Decoded]:
+        for number, path in enumerate(self.files, start=1):
             image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
             yield number, image, None if image is not None else f"{path.name}: cannot be decoded"
 
-    def _video_frames(self) -> Iterator[tuple[int, np.ndarray | None, str | None]]:
+    def _video_frames(self) -> Iterator[Decoded]:
         capture = cv2.VideoCapture(str(self.path))
         number = 0
         try:
@@ -113,7 +142,33 @@ class FrameSource:
         return f"{len(self.skipped)} skipped; first, frame {first.frame}: {first.reason}"
 
 
-def open_frames(path: str | Path, fps: float | None = None) -> FrameSource:
+def _checked(frames: Iterable[Decoded]) -> Iterator[Decoded]:
+    """The decoded frames with the input rule applied (:func:`check_frame`)."""
+    for number, image, error in frames:
+        if error is None:
+            try:
+                image = check_frame(image)
+            except ValueError as bad:
+                image, error = None, str(bad)
+        yield number, image, error
+
+
+def _first_usable(frames: Iterator[Decoded], wanted: int) -> list[Decoded]:
+    """Frames taken from ``frames`` until ``wanted`` of them are usable (or none is left)."""
+    taken: list[Decoded] = []
+    usable = 0
+    while usable < wanted:
+        decoded = next(frames, None)
+        if decoded is None:
+            break
+        taken.append(decoded)
+        usable += decoded[2] is None
+    return taken
+
+
+def open_frames(
+    path: str | Path, fps: float | None = None, size: tuple[int, int] | None = None
+) -> FrameSource:
     """Open a video file or an image folder.
 
     Parameters
@@ -121,23 +176,28 @@ def open_frames(path: str | Path, fps: float | None = None) -> FrameSource:
     path : str or Path
     fps : float, optional
         Frame rate; overrides a video's own.  Default: the video's, or 20 for a folder.
+    size : (int, int), optional
+        The frame size, width and height; frames of another size are skipped.  Default: the
+        size most of the first frames share.
 
     Raises
     ------
     ValueError
-        The path does not exist, a folder holds no image file, a video cannot be opened, or
-        ``fps`` is not positive.
+        The path does not exist, a folder holds no image file, a video cannot be opened,
+        ``fps`` is not a positive finite number, or ``size`` not two positive integers.
     """
     path = Path(path)
-    if fps is not None and not fps > 0:
-        raise InputValueError(f"fps: expected a positive frame rate, got {fps}")
+    if fps is not None:
+        _check_fps(fps)
+    if size is not None:
+        size = _check_size(size)
     if path.is_dir():
         files = image_files(path)
         if not files:
             raise InputValueError(
                 f"{path}: the folder holds no image file ({', '.join(IMAGE_SUFFIXES)})"
             )
-        return FrameSource(path, fps or DEFAULT_FOLDER_FPS, len(files), _files=files)
+        return FrameSource(path, fps or DEFAULT_FOLDER_FPS, len(files), size=size, files=files)
     if not path.exists():
         raise InputValueError(f"{path}: no such video file or image folder")
     capture = cv2.VideoCapture(str(path))
@@ -151,4 +211,22 @@ def open_frames(path: str | Path, fps: float | None = None) -> FrameSource:
         count = max(int(capture.get(cv2.CAP_PROP_FRAME_COUNT)), 0)
     finally:
         capture.release()
-    return FrameSource(path, fps or (own_fps if own_fps > 0 else DEFAULT_FOLDER_FPS), count)
+    own_fps = own_fps if 0 < own_fps < math.inf else DEFAULT_FOLDER_FPS
+    return FrameSource(path, fps or own_fps, count, size=size)
+
+
+def _check_fps(fps: object) -> None:
+    if isinstance(fps, bool) or not isinstance(fps, Real):
+        raise InputTypeError(f"fps: expected a positive frame rate, got {fps!r}")
+    if not 0 < fps < math.inf:
+        raise InputValueError(f"fps: expected a positive finite frame rate, got {fps}")
+
+
+def _check_size(size: object) -> tuple[int, int]:
+    if not isinstance(size, (tuple, list)) or len(size) != 2:
+        raise InputTypeError(f"size: expected (width, height), got {size!r}")
+    if not all(isinstance(n, int) and not isinstance(n, bool) for n in size):
+        raise InputTypeError(f"size: expected two integers, got {size!r}")
+    if min(size) < 1:
+        raise InputValueError(f"size: expected a positive width and height, got {size!r}")
+    return int(size[0]), int(size[1])

@@ -15,12 +15,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from foveacl.errors import InputValueError
 from foveacl.machine.dimensions import EDGE_MASKS, EDGE_ORIENTATIONS, LAPLACIAN
 from foveacl.ops.execute import apply, execute
-from foveacl.ops.registry import REGISTRY
+from foveacl.ops.registry import REGISTRY, float32_value
 from foveacl.runtime.active import ActiveFoveas, fovea_list
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
+from foveacl.runtime.checks import whole_number
 from foveacl.runtime.device import DeviceContext
 from foveacl.runtime.operands import resolve, target
 from foveacl.runtime.status import Flags
@@ -42,6 +42,10 @@ __all__ = [
 
 GrayOperand = np.ndarray | GrayBatch
 GrayResult = np.ndarray | GrayBatch
+
+MAX_DIFFUSION_STEPS = 128 * 128
+"""Steps one :func:`diffusion` call takes at most: a fovea's pixel count, more than it takes to
+flatten any fovea (heat spreads about sqrt(steps) pixels)."""
 
 
 def local_average(
@@ -77,6 +81,7 @@ def diffusion(
     steps: int = 1,
     rate: float = 0.25,
     *,
+    unstable: bool = False,
     device: DeviceContext | None = None,
     out: GrayBatch | None = None,
     active: ActiveFoveas | None = None,
@@ -87,20 +92,30 @@ def diffusion(
     ----------
     x : numpy.ndarray or GrayBatch
     steps : int
-        Number of steps, at least 1 (one FPGA instruction each).
+        Number of steps, 1 to :data:`MAX_DIFFUSION_STEPS` (one FPGA instruction each).
     rate : float
-        Step size; the scheme is stable for ``0 <= rate <= 0.25``.
+        Step size; the scheme is stable for ``0 <= rate <= 0.25``
+        (:data:`~foveacl.ops.registry.STABLE_DIFFUSION_RATE`), and other rates are refused.
+    unstable : bool
+        Run any finite float32 rate, unstable or not.
     device, out, active
         As for :func:`local_average`.
 
     Returns
     -------
     numpy.ndarray or GrayBatch
+
+    Raises
+    ------
+    InputValueError
+        A step count out of range, a rate that is not finite or (without ``unstable``) outside
+        the stable range.
+    InputTypeError
+        A step count that is not an integer, a rate that is not a number.
     """
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
-        raise InputValueError(f"steps: expected an integer >= 1, got {steps!r}")
+    steps = whole_number("steps", steps, 1, MAX_DIFFUSION_STEPS)
     element = REGISTRY["gray.diffusion"]
-    rate = element.check_immediate(rate, "rate")
+    rate = float32_value("rate", rate) if unstable else element.check_immediate(rate, "rate")
     operands = resolve(device, gray={"x": x})
     result = target(out, operands, GrayBatch)
     foveas = fovea_list(active, operands.device, operands.count, out is not None)

@@ -33,6 +33,10 @@ UNITS = ("gray", "binary", "control")
 
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
+STABLE_DIFFUSION_RATE = 0.25
+"""The largest rate at which the explicit diffusion step ``x + rate * L(x)`` (L the 4-neighbour
+Laplacian) is stable: above it, and below 0, every step amplifies the highest frequencies."""
+
 
 def float32_value(name: str, value: object) -> float:
     """Check an immediate that is any finite float32: it must be a real number within float32."""
@@ -42,6 +46,18 @@ def float32_value(name: str, value: object) -> float:
             f"{name}: {as_float:g} does not fit an IEEE single (|value| <= {FLOAT32_MAX:.4g})"
         )
     return float(np.float32(as_float))
+
+
+def stable_rate(name: str, value: object) -> float:
+    """Check a diffusion rate: a float32 in 0 .. :data:`STABLE_DIFFUSION_RATE`."""
+    rate = float32_value(name, value)
+    if not 0 <= rate <= STABLE_DIFFUSION_RATE:
+        raise InputValueError(
+            f"{name}: {rate:g} is outside 0..{STABLE_DIFFUSION_RATE}, where explicit diffusion "
+            "with the 4-neighbour Laplacian is stable (the op API's "
+            "gray.diffusion(..., unstable=True) runs it anyway)"
+        )
+    return rate
 
 
 def orientation_value(name: str, value: object) -> float:
@@ -239,7 +255,7 @@ REGISTRY = Registry(
     [
         _gray("local_average", 0, "g", "g", "local_average.cl",
               reference=reference.fovea_local_average, exact=False),
-        _gray("diffusion", 1, "g", "g", "diffusion.cl", immediate=Immediate("rate"),
+        _gray("diffusion", 1, "g", "g", "diffusion.cl", immediate=Immediate("rate", stable_rate),
               reference=reference.fovea_diffusion, exact=False),
         _gray("edge", 2, "g", "g", "edge.cl", immediate=Immediate("orientation", orientation_value),
               reference=reference.fovea_edge, exact=False),

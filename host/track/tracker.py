@@ -181,8 +181,10 @@ class Tracker:
     """
 
     def __init__(self, rig: CameraRig, fps: float, params: TrackerParams | None = None) -> None:
-        if not isinstance(fps, Real) or isinstance(fps, bool) or not 0 < fps < math.inf:
+        if not isinstance(fps, Real) or isinstance(fps, bool):
             raise InputTypeError(f"fps: expected a positive frame rate, got {fps!r}")
+        if not 0 < fps < math.inf:
+            raise InputValueError(f"fps: expected a positive frame rate, got {fps!r}")
         if params is not None and not isinstance(params, TrackerParams):
             raise InputTypeError(f"params: expected TrackerParams, got {type(params).__name__}")
         self.rig = rig
