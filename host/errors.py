@@ -11,6 +11,8 @@
      |    +-- InterruptTimeoutError
      +-- NonTerminatingProgramError   a fovea program's loop did not settle (also a RuntimeError)
 
+    Interrupted             SIGINT or SIGTERM stopped a command (a KeyboardInterrupt, no error)
+
 ``InputTypeError`` is also a ``ValueError``: foveacl 0.1 reported wrong types as ``ValueError``,
 and code that catches that keeps working.  Anything else that escapes foveacl (a plain
 ``ValueError`` from inside NumPy, say) is a bug in foveacl, not bad input.
@@ -20,6 +22,8 @@ command with status 2 and one line on standard error, never a traceback.
 """
 
 from __future__ import annotations
+
+import signal
 
 
 class FoveaclError(Exception):
@@ -71,6 +75,22 @@ class KernelBuildError(DeviceError):
             f"building kernel file {kernel_file!r} with options {' '.join(options)!r} failed; "
             f"compiler log:\n{log.strip() or '(the compiler printed no log)'}"
         )
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped a command: not an error, and so no :class:`FoveaclError`.
+
+    A ``KeyboardInterrupt``, so that whatever handles Ctrl-C handles SIGTERM too.
+
+    Parameters
+    ----------
+    signum : int
+        The signal's number; the command line exits with status 128 + ``signum``.
+    """
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(f"stopped by {signal.Signals(signum).name}")
 
 
 def error_kind(error: BaseException) -> str:

@@ -1,35 +1,50 @@
 """``foveacl detect``: a video or an image folder through the pipeline, tracks out.
 
-Outputs are written whole or not at all (a temporary file beside each, then a rename).  When the
-run stops part-way (a device that fails, say), the rows of every frame finished before are still
-written, the report says where and why it stopped, and the command exits with status 2 (a
-foveacl error, with the reason).
+The outputs are one transaction (:class:`foveacl.io.outputs.Outputs`): every output path is
+checked before the first frame is read, the run writes temporary files beside them, and they
+replace the targets only at the end.  How a run ends:
+
+- done: every output written, status 0;
+- SIGINT or SIGTERM: the current frame is finished, then the tracks, the report, the contact sheet
+  and a playable overlay of the frames done are written, and the command says so in one line
+  and exits with 130 or 143 (a second signal stops at once and writes nothing);
+- a failure part-way (a device that stops, say): the outputs of the frames finished before are
+  written, the report says where and why it stopped, status 2;
+- a failure before any frame was finished (a device that does not open, a bad parameter value,
+  an output that cannot be written, no usable frame): nothing is written, the earlier files stay
+  as they were, and the message says so, status 2.
 """
 
 from __future__ import annotations
 
 import argparse
-import io
 import json
-import math
 import sys
-from dataclasses import asdict
 
 import cv2
 import numpy as np
 from tqdm import tqdm
 
+from foveacl.cli.detect_report import FramesDone, build_report, print_summary, rows_text, spread
+from foveacl.cli.signals import EXIT_SIGNAL_BASE, StopRequest
 from foveacl.errors import FoveaclError, error_kind
 from foveacl.frontend.rig import CameraRig
-from foveacl.io.files import write_atomically
 from foveacl.io.frames import FrameSource, open_frames
-from foveacl.io.overlay import OverlayWriter, contact_sheet, crop, draw
-from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_params
-from foveacl.pipeline import FrameResult, SequenceResult, detect_sequence, track_rows
-from foveacl.track.tracker import TrackReport
+from foveacl.io.outputs import Outputs, StagedFile, StagedFolder
+from foveacl.io.overlay import OverlayWriter, contact_sheet, crop, draw, is_video
+from foveacl.parameters import DETECTORS, load_params
+from foveacl.pipeline import FrameResult, SequenceResult, check_detector, detect_sequence
 
 SHEET_TILES = 24
 """Tiles of the contact sheet, spread evenly over the frames with a confirmed, updated track."""
+
+
+def _size(text: str) -> tuple[int, int]:
+    """An ``argparse`` type: ``WIDTHxHEIGHT`` in pixels."""
+    width, _, height = text.partition("x")
+    if not (width.isdigit() and height.isdigit() and int(width) > 0 and int(height) > 0):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 1280x960, got {text!r}")
+    return int(width), int(height)
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -47,158 +62,115 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     detect.add_argument(
         "--fps", type=float, help="frame rate (default: the video's, 20 for images)"
     )
+    detect.add_argument(
+        "--size", type=_size, metavar="WxH",
+        help="frame size; frames of another size are skipped (default: most of the first frames')",
+    )  # fmt: skip
     detect.set_defaults(handler=run)
+
+
+class _Run:
+    """One detect run: its staged outputs, and what the frames done gave."""
+
+    def __init__(self, args: argparse.Namespace, source: FrameSource, outputs: Outputs) -> None:
+        self.args = args
+        self.source = source
+        self.out = outputs.file("--out", args.out)
+        self.report = outputs.file("--report", args.report)
+        self.sheet = outputs.file("--contact-sheet", args.contact_sheet)
+        self.overlay_output: StagedFile | StagedFolder | None = (
+            outputs.file("--overlay", args.overlay) if args.overlay and is_video(args.overlay)
+            else outputs.folder("--overlay", args.overlay)
+        )  # fmt: skip
+        self.done = FramesDone()
+        self.tiles: list[tuple[str, np.ndarray]] = []
+        self.overlay: OverlayWriter | None = None
+
+    def on_frame(self, number: int, image: np.ndarray, result: FrameResult) -> None:
+        """After each frame: its overlay and contact-sheet tile, then its rows."""
+        if self.overlay_output is not None or self.sheet is not None:
+            canvas = draw(image, result.detections, result.tracks)
+            if self.overlay_output is not None:
+                if self.overlay is None:
+                    self.overlay = OverlayWriter(self.overlay_output.temporary, self.source.fps)
+                self.overlay.write(number, canvas)
+            updated = [t for t in result.tracks if not t.coasting]
+            if self.sheet is not None and updated:
+                best = max(updated, key=lambda t: t.confidence)
+                self.tiles.append((f"#{number} id {best.track_id}", crop(image, best)))
+        self.done.add(result)
+
+    def detect(
+        self, params: dict[str, object], rig: CameraRig | None, stop: StopRequest
+    ) -> tuple[SequenceResult | None, str | None]:
+        """Run the pipeline over the frames; return its result and why it failed (or None)."""
+        progress = tqdm(total=self.source.count or None, unit="frame",
+                        disable=not sys.stderr.isatty())  # fmt: skip
+        try:
+            result = detect_sequence(
+                self.source, detector=self.args.detector, params=params, device=self.args.device,
+                rig=rig, on_frame=self._progressing(progress), stop=stop.event,
+            )  # fmt: skip
+            return result, None
+        except Exception as error:  # a device, a file or an overlay failing part-way
+            return None, f"{error_kind(error)}: {error}"
+        finally:
+            progress.close()
+            if self.overlay is not None:
+                self.overlay.close()  # a playable video of the frames written
+
+    def _progressing(self, progress: tqdm):
+        def on_frame(number: int, image: np.ndarray, result: FrameResult) -> None:
+            self.on_frame(number, image, result)
+            progress.update(1)
+
+        return on_frame
+
+    def write(self, params: dict, result: SequenceResult | None, stopped: str | None) -> dict:
+        """Fill the staged outputs; return the report."""
+        run = {"input": self.args.input, "detector": self.args.detector, "params": params}
+        report = build_report(run, self.source, result, self.done, stopped)
+        if self.out is not None:
+            self.out.write(rows_text(self.done.rows))
+        if self.sheet is not None:
+            _ok, png = cv2.imencode(".png", contact_sheet(spread(self.tiles, SHEET_TILES)))
+            self.sheet.write(png.tobytes())
+        if self.report is not None:
+            self.report.write(json.dumps(report, indent=1).encode())
+        return report
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``foveacl detect``; returns the exit status."""
     params = load_params(args.params) if args.params else {}
-    split_params(args.detector, params)
     rig = CameraRig.from_json(args.rig) if args.rig else None
-    source = open_frames(args.input, args.fps)
-    overlay = OverlayWriter(args.overlay, source.fps) if args.overlay else None
-    rows: list[tuple[float, ...]] = []
-    tracks: list[TrackReport] = []
-    tiles: list[tuple[str, np.ndarray]] = []
-    progress = tqdm(total=source.count or None, unit="frame", disable=not sys.stderr.isatty())
-
-    done = [0, 0]  # frames and detections finished, also when the run stops part-way
-
-    def on_frame(number: int, image: np.ndarray, result: FrameResult) -> None:
-        rows.extend(track_rows(result.tracks))
-        tracks.extend(result.tracks)
-        done[0] += 1
-        done[1] += len(result.detections)
-        progress.update(1)
-        if overlay is None and args.contact_sheet is None:
-            return
-        canvas = draw(image, result.detections, result.tracks)
-        if overlay is not None:
-            overlay.write(number, canvas)
-        updated = [t for t in result.tracks if not t.coasting]
-        if args.contact_sheet and updated:
-            best = max(updated, key=lambda t: t.confidence)
-            tiles.append((f"#{number} id {best.track_id}", crop(image, best)))
-
-    failure = None
-    result = None
-    try:
-        result = detect_sequence(
-            source, detector=args.detector, params=params, device=args.device, rig=rig,
-            on_frame=on_frame,
-        )  # fmt: skip
-    except Exception as error:  # a device, a file or an overlay failing part-way
-        failure = f"{error_kind(error)}: {error}"
-    finally:
-        progress.close()
-        if overlay is not None:
-            overlay.close()
-    _write(args.out, _rows_text(rows))
-    if args.contact_sheet:
-        spread = np.unique(np.linspace(0, len(tiles) - 1, SHEET_TILES).astype(int)) if tiles else []
-        _ok, png = cv2.imencode(".png", contact_sheet([tiles[i] for i in spread]))
-        _write(args.contact_sheet, png.tobytes())
-    frames_done = done[0]
-    report = _report(args, source, params, result, rows, tracks, done, failure)
-    if args.report:
-        _write(args.report, json.dumps(report, indent=1).encode())
-    _print_summary(report)
+    source = open_frames(args.input, args.fps, args.size)
+    with Outputs([args.input, *source.files, args.params, args.rig]) as outputs:
+        detect_run = _Run(args, source, outputs)
+        check_detector(args.detector, params, args.device)
+        with StopRequest() as stop:
+            result, failure = detect_run.detect(params, rig, stop)
+        frames = detect_run.done.frames
+        if failure is not None and not frames:
+            raise FoveaclError(
+                f"{args.input}: {failure}; no frame was finished, so nothing was written and "
+                "earlier files are as they were"
+            )
+        signalled = f"stopped by {stop.name} after {frames} frames" if stop.name else None
+        stopped = failure or signalled
+        report = detect_run.write(params, result, stopped)
+        outputs.commit()
+    if args.out is None:
+        sys.stdout.write(rows_text(detect_run.done.rows).decode())
+        sys.stdout.flush()
+    print_summary(report)
     if failure is not None:
         raise FoveaclError(
-            f"{args.input}: stopped after {frames_done} frames: {failure}; the tracks of those "
+            f"{args.input}: stopped after {frames} frames: {failure}; the tracks of those "
             f"frames were written"
         )
+    if stop.signum is not None:
+        print(f"foveacl: detect: stopped by {stop.name} after {frames} frames; the outputs of "
+              "those frames were written", file=sys.stderr)  # fmt: skip
+        return EXIT_SIGNAL_BASE + stop.signum
     return 0
-
-
-def _rows_text(rows: list[tuple[float, ...]]) -> bytes:
-    text = io.StringIO()
-    for frame, track, x, y, w, h, conf, *_unused in rows:
-        text.write(f"{frame},{track},{x:.2f},{y:.2f},{w:.2f},{h:.2f},{conf:.4f},-1,-1,-1\n")
-    return text.getvalue().encode()
-
-
-def _write(path: str | None, data: bytes) -> None:
-    """Write ``data`` whole to ``path`` (standard output when None)."""
-    if path is None:
-        sys.stdout.write(data.decode())
-        sys.stdout.flush()
-        return
-    write_atomically(path, data)
-
-
-def _finite(value: float) -> float | None:
-    return value if math.isfinite(value) else None
-
-
-def _report(
-    args: argparse.Namespace,
-    source: FrameSource,
-    params: dict[str, object],
-    result: SequenceResult | None,
-    rows: list[tuple[float, ...]],
-    reports: list[TrackReport],
-    done: list[int],
-    failure: str | None,
-) -> dict:
-    """The JSON report: the run, its skips, and per confirmed track its first and last frame."""
-    tracks: dict[int, dict] = {}
-    for t in reports:
-        entry = tracks.setdefault(
-            t.track_id,
-            {"id": t.track_id, "first_frame": t.frame, "first_azimuth": t.azimuth,
-             "first_elevation": t.elevation, "frames": 0},
-        )  # fmt: skip
-        entry.update(
-            last_frame=t.frame, frames=entry["frames"] + 1, last_azimuth=t.azimuth,
-            last_elevation=t.elevation, time_to_collision=_finite(t.time_to_collision),
-            time_to_collision_sigma=_finite(t.time_to_collision_sigma),
-        )  # fmt: skip
-    seconds = result.seconds if result else 0.0
-    frames_done, detections = done
-    return {
-        "input": str(args.input),
-        "detector": args.detector,
-        "params": {**detector_defaults(args.detector), **params},
-        "fps": source.fps,
-        "frames": frames_done,
-        "skipped": [asdict(skip) for skip in source.skipped],
-        "detections": detections,
-        "rows": len(rows),
-        "tracks": list(tracks.values()),
-        "seconds": seconds,
-        "frames_per_second": frames_done / seconds if seconds else None,
-        "stage_seconds": result.stage_seconds if result else {},
-        "stopped": failure,
-    }
-
-
-def _print_summary(report: dict) -> None:
-    err = sys.stderr
-    rate = report["frames_per_second"]
-    print(
-        f"foveacl detect: {report['frames']} frames, {len(report['skipped'])} skipped, "
-        f"{report['detections']} detections, {len(report['tracks'])} confirmed tracks"
-        + (f", {rate:.1f} frames/s (decode excluded)" if rate else ""),
-        file=err,
-    )
-    for skip in report["skipped"][:5]:
-        print(f"  skipped frame {skip['frame']}: {skip['reason']}", file=err)
-    if len(report["skipped"]) > 5:
-        print(f"  ({len(report['skipped']) - 5} more skips in the report)", file=err)
-    for track in report["tracks"]:
-        ttc = track.get("time_to_collision")
-        print(
-            f"  track {track['id']}: frames {track['first_frame']}-{track['last_frame']}, "
-            f"azimuth {track['first_azimuth']:+.2f} deg, elevation {track['first_elevation']:+.2f}"
-            + (f", TTC {ttc:.1f} s at its last frame" if ttc is not None else ""),
-            file=err,
-        )
-    total = sum(report["stage_seconds"].values())
-    if total and report["frames"]:
-        print(f"  {'stage':<14}{'ms/frame':>9}{'share':>7}", file=err)
-        for stage, seconds in report["stage_seconds"].items():
-            print(
-                f"  {stage:<14}{1e3 * seconds / report['frames']:>9.2f}{seconds / total:>7.0%}",
-                file=err,
-            )

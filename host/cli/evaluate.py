@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from foveacl.cli.arguments import positive_int
+from foveacl.cli.arguments import positive_float, positive_int
 
 DESCRIPTION = """\
 Evaluate a detector (over a parameter sweep) or a folder of MOTChallenge result files against
@@ -16,33 +16,36 @@ Exit status: 0, 1 when a job failed (the report lists it), 2 for bad input.
 """
 
 
-def _metres(text: str) -> float:
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"expected a positive distance in metres, got {text}")
-    return value
-
-
 def run(args: argparse.Namespace) -> int:
     """Evaluate and write the report folder; returns the exit status (1: a job failed).
 
     The composition root of the evaluation: it hands the pipeline's runner
     (:func:`foveacl.pipeline.run_on_sequence`) to :func:`~foveacl.evaluation.evaluation.evaluate`,
-    which imports no detector itself.
+    which imports no detector itself.  ``--out`` and ``--device`` are checked before the first
+    job; the report folder is built beside ``--out`` and replaces it only when it is whole, so an
+    evaluation that fails or is interrupted leaves the earlier report as it was.
     """
     from foveacl.evaluation.evaluation import evaluate
     from foveacl.evaluation.metrics import Rule
-    from foveacl.evaluation.report import markdown_table, write_reports
+    from foveacl.evaluation.report import REPORT_MARKER, markdown_table, write_report_files
+    from foveacl.io.outputs import Outputs
     from foveacl.pipeline import run_on_sequence
+    from foveacl.runtime.device import select_device
 
     rule = Rule(range_bin=args.range_bin, confirm_frames=args.confirm)
-    report = evaluate(
-        args.sequences, results=args.results, detector=args.detector, params_file=args.params,
-        sweep_file=args.sweep, device=args.device, workers=args.workers,
-        scheduler=args.scheduler, rule=rule, overlays=not args.no_overlays,
-        baseline=args.baseline, runner=run_on_sequence,
-    )  # fmt: skip
-    written = write_reports(report, args.out, rule.range_bin)
+    inputs = [args.sequences, args.results, args.params, args.sweep]
+    with Outputs(inputs) as outputs:
+        folder = outputs.folder("--out", args.out, marker=REPORT_MARKER)
+        if args.device is not None and args.results is None:
+            select_device(args.device)  # every worker opens it: a missing one fails here, once
+        report = evaluate(
+            args.sequences, results=args.results, detector=args.detector,
+            params_file=args.params, sweep_file=args.sweep, device=args.device,
+            workers=args.workers, scheduler=args.scheduler, rule=rule,
+            overlays=not args.no_overlays, baseline=args.baseline, runner=run_on_sequence,
+        )  # fmt: skip
+        written = write_report_files(report, folder.temporary, rule.range_bin)
+        outputs.commit()
     print(markdown_table(report.summary), end="")
     print(f"wrote {len(written)} files into {args.out}")
     for set_name, sequence, error in report.failures:
@@ -81,7 +84,7 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--range-bin",
         metavar="M",
-        type=_metres,
+        type=positive_float,
         default=500.0,
         help="width of the detection-rate bins, m (default 500)",
     )

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Sequence
 
 from foveacl.cli import budget, detect, devices, evaluate, ops, run, simulate, trace
+from foveacl.cli.signals import EXIT_SIGNAL_BASE, signals_raise
 from foveacl.errors import FoveaclError
 
 SUBCOMMANDS = (devices, ops, budget, run, trace, simulate, detect, evaluate)
@@ -31,11 +33,17 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return its exit status (see :mod:`foveacl.cli`)."""
     args = build_parser().parse_args(argv)
-    try:
-        return args.handler(args)
-    except FoveaclError as error:
-        print(f"foveacl: error: {error}", file=sys.stderr)
-        return EXIT_ERROR
+    with signals_raise():
+        try:
+            return args.handler(args)
+        except FoveaclError as error:
+            print(f"foveacl: error: {error}", file=sys.stderr)
+            return EXIT_ERROR
+        except KeyboardInterrupt as stop:  # Ctrl-C, or Interrupted: SIGINT and SIGTERM
+            signum = getattr(stop, "signum", signal.SIGINT)
+            name = signal.Signals(signum).name
+            print(f"foveacl: {args.command}: stopped by {name} before it finished", file=sys.stderr)
+            return EXIT_SIGNAL_BASE + signum
 
 
 if __name__ == "__main__":

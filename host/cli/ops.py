@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from foveacl.cli.arguments import add_device_argument, positive_int
+from foveacl.cli.arguments import add_device_argument, positive_float, positive_int
 from foveacl.runtime.device import open_device
 
 
@@ -17,7 +17,10 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--batch", type=positive_int, default=256, help="foveas per launch")
     parser.add_argument("--seed", type=int, default=0, help="seed of the sample foveas")
     parser.add_argument(
-        "--min-time", type=float, default=0.05, help="seconds of each timed run (default 0.05)"
+        "--min-time",
+        type=positive_float,
+        default=0.05,
+        help="seconds of each timed run (default 0.05)",
     )
     parser.add_argument("--json", action="store_true", help="print JSON")
     add_device_argument(parser)

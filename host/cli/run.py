@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import argparse
 import io
+from typing import TYPE_CHECKING
 
-from foveacl.cli.arguments import MODES, add_device_argument
+from foveacl.cli.arguments import MODES, add_device_argument, program_inputs
 from foveacl.errors import InputValueError
-from foveacl.io.files import write_atomically
+from foveacl.io.outputs import Outputs
 from foveacl.runtime.device import open_device
+
+if TYPE_CHECKING:
+    from foveacl.isa import Instruction
+    from foveacl.scheduler import RunReport, SoftCore
 
 
 def add_parser(commands: argparse._SubParsersAction) -> None:
@@ -23,7 +28,23 @@ def add_parser(commands: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the program; returns the exit status."""
+    """Run the program; returns the exit status (``--out`` is checked before it runs, and
+    written whole or not at all)."""
+    with Outputs([args.foveas, *program_inputs(args.program)]) as outputs:
+        out = outputs.file("--out", args.out)
+        program, core, report = _run_program(args)
+        out.write(_archive(core, report))
+        outputs.commit()
+    print(
+        f"ran {len(program)} instructions on {core.count} foveas ({args.mode}): "
+        f"{report.ops('gray')} gray and {report.ops('binary')} binary fovea-ops, "
+        f"{int(report.skipped.sum())} foveas skipped; wrote {args.out}"
+    )
+    return 0
+
+
+def _run_program(args: argparse.Namespace) -> tuple[list[Instruction], SoftCore, RunReport]:
+    """The program, the soft core it ran on and its report."""
     import numpy as np
 
     from foveacl.isa import load_program
@@ -32,12 +53,18 @@ def run(args: argparse.Namespace) -> int:
     program = load_program(args.program)
     try:
         foveas = np.load(args.foveas, allow_pickle=False)
-    except (OSError, ValueError) as error:
+    except (OSError, ValueError, EOFError) as error:
         raise InputValueError(
             f"--foveas: cannot read {args.foveas!r} as a .npy array: {error}"
         ) from None
     core = SoftCore(foveas, device=open_device(args.device))
-    report = core.run(program, args.mode)
+    return program, core, core.run(program, args.mode)
+
+
+def _archive(core: SoftCore, report: RunReport) -> bytes:
+    """Every slot and flag of a run as a compressed .npz archive."""
+    import numpy as np
+
     arrays = {f"g{i}": slot.to_numpy() for i, slot in enumerate(core.gray_slots)}
     arrays |= {f"b{i}": slot.to_numpy() for i, slot in enumerate(core.binary_slots)}
     for slot, flags in report.flags.items():
@@ -46,10 +73,4 @@ def run(args: argparse.Namespace) -> int:
     arrays["skipped"] = report.skipped
     buffer = io.BytesIO()
     np.savez_compressed(buffer, **arrays)
-    write_atomically(args.out, buffer.getvalue())
-    print(
-        f"ran {len(program)} instructions on {core.count} foveas ({args.mode}): "
-        f"{report.ops('gray')} gray and {report.ops('binary')} binary fovea-ops, "
-        f"{int(report.skipped.sum())} foveas skipped; wrote {args.out}"
-    )
-    return 0
+    return buffer.getvalue()

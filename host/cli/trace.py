@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from foveacl.cli.arguments import add_device_argument, positive_int
-from foveacl.io.files import write_atomically
+from foveacl.cli.arguments import add_device_argument, positive_int, program_inputs
+from foveacl.io.outputs import Outputs
 from foveacl.runtime.device import open_device
 
 
@@ -30,13 +30,16 @@ def run(args: argparse.Namespace) -> int:
     from foveacl.profiling.samples import sample_foveas
     from foveacl.profiling.trace import trace
 
-    scheduler = FrameScheduler(
-        Stream.parse(args.stream), load_program(args.program), mode="step",
-        device=open_device(args.device),
-    )  # fmt: skip
-    frames = [sample_foveas(args.foveas, seed=frame).gray for frame in range(args.frames)]
-    document = trace(scheduler, frames)
-    write_atomically(args.out, json.dumps(document).encode())
+    with Outputs(program_inputs(args.program)) as outputs:
+        out = outputs.file("--out", args.out)
+        scheduler = FrameScheduler(
+            Stream.parse(args.stream), load_program(args.program), mode="step",
+            device=open_device(args.device),
+        )  # fmt: skip
+        frames = [sample_foveas(args.foveas, seed=frame).gray for frame in range(args.frames)]
+        document = trace(scheduler, frames)
+        out.write(json.dumps(document).encode())
+        outputs.commit()
     print(
         f"traced {args.frames} frames of {args.foveas} foveas ({len(document['traceEvents'])} "
         f"events, {scheduler.overruns} overruns); open {args.out} in ui.perfetto.dev"

@@ -16,12 +16,19 @@ Where the jobs run:
   system); the ground truth and result rows travel with the jobs.
 
 A progress bar (tqdm, on stderr when it is a terminal) counts finished jobs.
+
+Interrupts: local workers ignore SIGINT (a Ctrl-C reaches the whole process group; the parent
+decides), and when the parent is interrupted (``KeyboardInterrupt``, or
+:class:`~foveacl.errors.Interrupted` for SIGINT and SIGTERM on the command line) it terminates
+its workers (SIGTERM), waits for them and re-raises: no worker is left behind, and
+multiprocessing's resource tracker ends with the last process that holds it.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -165,18 +172,47 @@ def run_jobs(
         finished = _in_processes(jobs, min(workers, len(jobs)))
     outcomes: list[Outcome | None] = [None] * len(jobs)
     bar = tqdm(total=len(jobs), unit="job", file=sys.stderr, disable=not sys.stderr.isatty())
-    with bar:
-        for index, outcome in finished:
-            outcomes[index] = outcome
-            bar.update()
+    try:
+        with bar:
+            for index, outcome in finished:
+                outcomes[index] = outcome
+                bar.update()
+    finally:
+        finished.close()  # an interrupt between two outcomes stops the workers too
     return outcomes
+
+
+def _ignore_interrupts() -> None:
+    """A local worker's start: SIGINT is the parent's to handle (it terminates the workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _in_processes(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, Outcome]]:
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_ignore_interrupts
+    )
+    try:
         futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
         yield from _collect(futures, jobs, as_completed)
+    except BaseException:  # an interrupt, or the generator closed early: no worker stays
+        _terminate_workers(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _terminate_workers(pool: ProcessPoolExecutor) -> None:
+    """SIGTERM to every worker process of ``pool``, then wait for each to end."""
+    terminate = getattr(pool, "terminate_workers", None)  # Python 3.14
+    if terminate is not None:
+        terminate()
+        return
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    for process in workers:
+        process.terminate()
+    for process in workers:
+        process.join()
 
 
 def _on_cluster(jobs: Sequence[Job], scheduler: str) -> Iterator[tuple[int, Outcome]]:

@@ -1,4 +1,7 @@
-"""Writing the report folder; every file is written whole or not at all.
+"""Writing the report folder, whole or not at all: it is built in a temporary folder beside
+``OUT`` and takes the place of the earlier report only when every file is written (see
+:class:`foveacl.io.outputs.Outputs`).  An existing ``OUT`` must be an earlier report (it holds
+``summary.md``) or empty: a folder of other files is never replaced.
 
 Layout of ``OUT``:
 
@@ -26,6 +29,10 @@ from pathlib import Path
 from foveacl.evaluation.plots import detection_rate_plot, first_detection_plot, tradeoff_plot
 from foveacl.evaluation.tables import Report, SetReport
 from foveacl.io.files import write_atomically
+from foveacl.io.outputs import Outputs
+
+REPORT_MARKER = "summary.md"
+"""The file that makes a folder an earlier report, which a new report may replace."""
 
 
 def _text(value: object) -> str:
@@ -91,18 +98,32 @@ def _write_set(report: SetReport, folder: Path) -> list[Path]:
 
 
 def write_reports(report: Report, out: str | Path, range_bin: float) -> list[Path]:
-    """Write every table and plot into the folder ``out`` (created); return the files."""
+    """Write every table and plot into the folder ``out``, whole or not at all; return the files.
+
+    Raises
+    ------
+    InputValueError
+        ``out`` is a file, a folder of other files than a report, or cannot be written.
+    """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    with Outputs() as outputs:
+        folder = outputs.folder("out", out, marker=REPORT_MARKER)
+        written = write_report_files(report, folder.temporary, range_bin)
+        outputs.commit()
+    return [out / path.relative_to(folder.temporary) for path in written]
+
+
+def write_report_files(report: Report, folder: Path, range_bin: float) -> list[Path]:
+    """Write every table and plot into ``folder`` (a fresh one, staged); return the files."""
     written = []
     for set_report in report.sets:
-        written += _write_set(set_report, out / set_report.parameters.name)
+        written += _write_set(set_report, folder / set_report.parameters.name)
     title = f"# Evaluation of {report.detector}" if report.detector else "# Evaluation of results"
     baselines = [s.parameters.name for s in report.sets if s.parameters.detector]
     if baselines:
         title += f" beside {', '.join(baselines)}"
     files = {
-        "summary.md": (
+        REPORT_MARKER: (
             f"{title}\n\n{markdown_table(report.summary)}{_failures_section(report.failures)}"
         ).encode(),
         "summary.csv": csv_table(report.summary).encode(),
@@ -113,9 +134,7 @@ def write_reports(report: Report, out: str | Path, range_bin: float) -> list[Pat
     if report.failures:
         rows = [{"set": s, "sequence": q, "error": e} for s, q, e in report.failures]
         files["failures.csv"] = csv_table(rows).encode()
-    else:
-        (out / "failures.csv").unlink(missing_ok=True)  # from an earlier run
     for file, data in files.items():
-        write_atomically(out / file, data)
-        written.append(out / file)
+        write_atomically(folder / file, data)
+        written.append(folder / file)
     return written

@@ -2,25 +2,25 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
+
+from foveacl.io.outputs import StagedFile
 
 
 def write_atomically(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file beside it and a rename.
 
     A reader never sees a half-written file, and an error leaves any earlier file as it was.
+
+    Raises
+    ------
+    InputValueError
+        The folder of ``path`` does not take files.
     """
-    path = Path(path)
-    descriptor, temporary = tempfile.mkstemp(dir=path.absolute().parent, suffix=".partial")
+    staged = StagedFile("path", Path(path))
     try:
-        with os.fdopen(descriptor, "wb") as handle:
-            handle.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)  # as an ordinary new file, not mkstemp's 0600
-        os.replace(temporary, path)
+        staged.write(data)
+        staged.commit()
     except BaseException:
-        os.unlink(temporary)
+        staged.abort()
         raise

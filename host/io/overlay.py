@@ -13,6 +13,7 @@ import numpy as np
 
 from foveacl.detect.detection import Detection
 from foveacl.errors import InputValueError
+from foveacl.io.files import write_atomically
 from foveacl.track.tracker import TrackReport
 
 CONFIRMED, COASTING, DETECTION = (0, 200, 0), (0, 220, 255), (0, 0, 255)
@@ -54,8 +55,20 @@ def _box(
     cv2.rectangle(canvas, top_left, bottom_right, colour, thickness)
 
 
+VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv")
+"""Overlay paths with these suffixes are videos; any other path is a folder of PNGs."""
+
+
+def is_video(path: str | Path) -> bool:
+    """An overlay path that names a video (:data:`VIDEO_SUFFIXES`), not a folder of PNGs."""
+    return Path(path).suffix.lower() in VIDEO_SUFFIXES
+
+
 class OverlayWriter:
     """Overlay frames into a video (a path ending in .mp4, .avi, .mkv) or a folder of PNGs.
+
+    Write to a staged path (:class:`foveacl.io.outputs.Outputs`) to keep a half-written video or
+    PNG away from the final path: each PNG is written whole under a temporary name and renamed.
 
     Raises
     ------
@@ -63,19 +76,18 @@ class OverlayWriter:
         A video that OpenCV cannot write.
     """
 
-    VIDEO_SUFFIXES = (".mp4", ".avi", ".mkv")
-
     def __init__(self, path: str | Path, fps: float) -> None:
         self.path = Path(path)
         self.fps = fps
         self.video: cv2.VideoWriter | None = None
-        if self.path.suffix.lower() not in self.VIDEO_SUFFIXES:
+        if not is_video(self.path):
             self.path.mkdir(parents=True, exist_ok=True)
 
     def write(self, number: int, canvas: np.ndarray) -> None:
         """Add frame ``number``'s overlay."""
-        if self.path.suffix.lower() not in self.VIDEO_SUFFIXES:
-            cv2.imwrite(str(self.path / f"{number:06d}.png"), canvas)
+        if not is_video(self.path):
+            _ok, png = cv2.imencode(".png", canvas)
+            write_atomically(self.path / f"{number:06d}.png", png.tobytes())
             return
         if self.video is None:
             fourcc = cv2.VideoWriter_fourcc(*("mp4v" if self.path.suffix == ".mp4" else "MJPG"))

@@ -1,0 +1,138 @@
+"""What ``foveacl detect`` writes and prints about a run: the tracks file, the JSON report and
+the summary on standard error."""
+
+from __future__ import annotations
+
+import io
+import math
+import sys
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from foveacl.io.frames import FrameSource
+from foveacl.parameters import detector_defaults
+from foveacl.pipeline import FrameResult, SequenceResult, track_rows
+from foveacl.track.tracker import TrackReport
+
+
+@dataclass
+class FramesDone:
+    """What the frames finished so far gave, kept also when the run stops part-way.
+
+    Attributes
+    ----------
+    rows : list of tuple
+        MOTChallenge result rows.
+    tracks : list of TrackReport
+        Every confirmed track report, frame by frame.
+    frames, detections : int
+        Frames finished, detections before tracking.
+    """
+
+    rows: list[tuple[float, ...]] = field(default_factory=list)
+    tracks: list[TrackReport] = field(default_factory=list)
+    frames: int = 0
+    detections: int = 0
+
+    def add(self, result: FrameResult) -> None:
+        self.rows.extend(track_rows(result.tracks))
+        self.tracks.extend(result.tracks)
+        self.frames += 1
+        self.detections += len(result.detections)
+
+
+def rows_text(rows: list[tuple[float, ...]]) -> bytes:
+    """The rows as a MOTChallenge result file."""
+    text = io.StringIO()
+    for frame, track, x, y, w, h, conf, *_unused in rows:
+        text.write(f"{frame},{track},{x:.2f},{y:.2f},{w:.2f},{h:.2f},{conf:.4f},-1,-1,-1\n")
+    return text.getvalue().encode()
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def _track_entries(reports: list[TrackReport]) -> list[dict]:
+    """Per confirmed track its first and last frame, directions and time to collision."""
+    tracks: dict[int, dict] = {}
+    for t in reports:
+        entry = tracks.setdefault(
+            t.track_id,
+            {"id": t.track_id, "first_frame": t.frame, "first_azimuth": t.azimuth,
+             "first_elevation": t.elevation, "frames": 0},
+        )  # fmt: skip
+        entry.update(
+            last_frame=t.frame, frames=entry["frames"] + 1, last_azimuth=t.azimuth,
+            last_elevation=t.elevation, time_to_collision=_finite(t.time_to_collision),
+            time_to_collision_sigma=_finite(t.time_to_collision_sigma),
+        )  # fmt: skip
+    return list(tracks.values())
+
+
+def build_report(
+    run: dict[str, object],
+    source: FrameSource,
+    result: SequenceResult | None,
+    done: FramesDone,
+    stopped: str | None,
+) -> dict:
+    """The JSON report: the run (``input``, ``detector``, ``params``), its skips, per confirmed
+    track its first and last frame, the timing, and why it stopped early (None: it did not)."""
+    seconds = result.seconds if result else 0.0
+    detector = str(run["detector"])
+    return {
+        "input": str(run["input"]),
+        "detector": detector,
+        "params": {**detector_defaults(detector), **run["params"]},
+        "fps": source.fps,
+        "frames": done.frames,
+        "skipped": [asdict(skip) for skip in source.skipped],
+        "detections": done.detections,
+        "rows": len(done.rows),
+        "tracks": _track_entries(done.tracks),
+        "seconds": seconds,
+        "frames_per_second": done.frames / seconds if seconds else None,
+        "stage_seconds": result.stage_seconds if result else {},
+        "stopped": stopped,
+    }
+
+
+def print_summary(report: dict) -> None:
+    """The run in a few lines on standard error: counts, skips, tracks, time per stage."""
+    err = sys.stderr
+    rate = report["frames_per_second"]
+    print(
+        f"foveacl detect: {report['frames']} frames, {len(report['skipped'])} skipped, "
+        f"{report['detections']} detections, {len(report['tracks'])} confirmed tracks"
+        + (f", {rate:.1f} frames/s (decode excluded)" if rate else ""),
+        file=err,
+    )
+    for skip in report["skipped"][:5]:
+        print(f"  skipped frame {skip['frame']}: {skip['reason']}", file=err)
+    if len(report["skipped"]) > 5:
+        print(f"  ({len(report['skipped']) - 5} more skips in the report)", file=err)
+    for track in report["tracks"]:
+        ttc = track.get("time_to_collision")
+        print(
+            f"  track {track['id']}: frames {track['first_frame']}-{track['last_frame']}, "
+            f"azimuth {track['first_azimuth']:+.2f} deg, elevation {track['first_elevation']:+.2f}"
+            + (f", TTC {ttc:.1f} s at its last frame" if ttc is not None else ""),
+            file=err,
+        )
+    total = sum(report["stage_seconds"].values())
+    if total and report["frames"]:
+        print(f"  {'stage':<14}{'ms/frame':>9}{'share':>7}", file=err)
+        for stage, seconds in report["stage_seconds"].items():
+            print(
+                f"  {stage:<14}{1e3 * seconds / report['frames']:>9.2f}{seconds / total:>7.0%}",
+                file=err,
+            )
+
+
+def spread(items: list, count: int) -> list:
+    """At most ``count`` of ``items``, evenly spread from the first to the last."""
+    if not items:
+        return []
+    return [items[i] for i in np.unique(np.linspace(0, len(items) - 1, count).astype(int))]
