@@ -377,15 +377,28 @@ def load_program(spec: str) -> list[Instruction]:
     ValueError
         Neither a readable file nor a built-in name, or the text does not assemble.
     """
-    path = Path(spec)
-    if not path.is_file():
-        path = PROGRAMS / f"{spec}.fovea"
-    if not path.is_file():
-        raise InputValueError(
-            f"program: {spec!r} is neither a program file nor a built-in program "
-            f"({', '.join(builtin_programs())})"
-        )
+    path = _program_file(spec)
     try:
-        return assemble(path.read_text())
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputValueError(f"program: cannot read {path} as text: {error}") from None
+    try:
+        return assemble(text)
     except ValueError as error:
         raise InputValueError(f"{path.name}: {error}") from None
+
+
+def _program_file(spec: str) -> Path:
+    """The file of a program argument: a path, else a built-in program's file."""
+    if not isinstance(spec, str):
+        raise InputTypeError(f"program: expected a file or a name, got {type(spec).__name__}")
+    for path in (Path(spec), PROGRAMS / f"{spec}.fovea"):
+        try:
+            if path.is_file():
+                return path
+        except (OSError, ValueError):  # a name too long for a path, or one with a NUL in it
+            continue
+    raise InputValueError(
+        f"program: {spec!r} is neither a program file nor a built-in program "
+        f"({', '.join(builtin_programs())})"
+    )

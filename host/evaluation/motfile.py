@@ -24,12 +24,16 @@ def read_mot_rows(path: Path, frames: int, columns: int, what: str) -> list[list
     Raises
     ------
     ValueError
-        A line that is not at least six numbers, a non-integer frame or id, a frame outside the
-        sequence, a box without positive size, or one id twice in a frame; the message names the
-        file and the line.
+        A file that cannot be read as text, a line that is not at least six numbers, a
+        non-integer frame or id, a frame outside the sequence, a box without positive size, or
+        one id twice in a frame; the message names the file and the line.
     """
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputValueError(f"{path}: cannot read it as text: {error}") from None
     rows, seen = [], set()
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
+    for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
         try:

@@ -115,7 +115,11 @@ class FrameSource:
 
     def _folder_frames(self) -> Iterator[Decoded]:
         for number, path in enumerate(self.files, start=1):
-            image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+            try:
+                image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+            except cv2.error as error:  # a header OpenCV refuses (a huge size, say)
+                yield number, None, f"{path.name}: cannot be decoded ({error.err})"
+                continue
             yield number, image, None if image is not None else f"{path.name}: cannot be decoded"
 
     def _video_frames(self) -> Iterator[Decoded]:

@@ -26,6 +26,8 @@ def read_toml(path: str | Path) -> tuple[dict, list[str]]:
         text = path.read_text()
     except OSError as error:
         raise InputValueError(f"{path}: cannot read: {error.strerror}") from None
+    except UnicodeDecodeError as error:
+        raise InputValueError(f"{path}: not valid TOML: not UTF-8 text ({error})") from None
     try:
         return tomllib.loads(text), text.splitlines()
     except tomllib.TOMLDecodeError as error:
