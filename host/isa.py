@@ -38,9 +38,11 @@ soft core runs exactly the programs that assemble.
 
 from __future__ import annotations
 
+import contextlib
 import re
 import struct
 from dataclasses import dataclass, field, replace
+from numbers import Real
 from pathlib import Path
 
 import numpy as np
@@ -133,14 +135,10 @@ class Instruction:
         """The immediate's IEEE single as 32 bits."""
         try:
             return struct.unpack("<I", struct.pack("<f", self.immediate))[0]
-        except OverflowError:
-            raise InputValueError(
-                f"{self.where()}: immediate {self.immediate!r} does not fit an IEEE single"
-            ) from None
-        except struct.error:
-            raise InputTypeError(
-                f"{self.where()}: immediate {self.immediate!r} is not a number"
-            ) from None
+        except (OverflowError, struct.error):  # too large for a single, or not a number
+            kind = InputValueError if isinstance(self.immediate, Real) else InputTypeError
+            text = f"{self.where()}: immediate {self.immediate!r} does not fit an IEEE single"
+            raise kind(text) from None
 
     @classmethod
     def decode(cls, word: int, registry: Registry = REGISTRY) -> Instruction:
@@ -193,8 +191,7 @@ class Instruction:
 
 
 def _float32_text(value: float) -> str:
-    """The shortest text that assembles back to the same single-precision immediate (or, for a
-    value no single holds, its own text)."""
+    """The shortest text that assembles back to the same single (a value none holds: repr)."""
     if not isinstance(value, (int, float, np.number)) or abs(value) > FLOAT32_MAX:
         return repr(value)
     return np.format_float_positional(np.float32(value), unique=True, trim="-")
@@ -393,11 +390,9 @@ def _program_file(spec: str) -> Path:
     if not isinstance(spec, str):
         raise InputTypeError(f"program: expected a file or a name, got {type(spec).__name__}")
     for path in (Path(spec), PROGRAMS / f"{spec}.fovea"):
-        try:
+        with contextlib.suppress(OSError, ValueError):  # a name too long, or with a NUL in it
             if path.is_file():
                 return path
-        except (OSError, ValueError):  # a name too long for a path, or one with a NUL in it
-            continue
     raise InputValueError(
         f"program: {spec!r} is neither a program file nor a built-in program "
         f"({', '.join(builtin_programs())})"
