@@ -181,6 +181,7 @@ def detect_sequence(
     rig: CameraRig | None = None,
     on_frame: Callable[[int, np.ndarray, FrameResult], None] | None = None,
     stop: threading.Event | None = None,
+    keep: bool = True,
 ) -> SequenceResult:
     """Run the pipeline over a video file or an image folder.
 
@@ -197,6 +198,10 @@ def detect_sequence(
     stop : threading.Event, optional
         Looked at after each frame: once set, the run ends there, as if the input had ended
         (``foveacl detect`` sets it on SIGINT and SIGTERM).
+    keep : bool
+        Keep every row and track report in the result; False leaves them to ``on_frame``, so
+        that memory stays flat over a run of any length (the result's ``rows`` and ``tracks``
+        are then empty).
 
     Raises
     ------
@@ -225,8 +230,9 @@ def detect_sequence(
         seconds += time.perf_counter() - start
         frames += 1
         detections += len(result.detections)
-        reports.extend(result.tracks)
-        rows.extend(track_rows(result.tracks))
+        if keep:
+            reports.extend(result.tracks)
+            rows.extend(track_rows(result.tracks))
         if on_frame is not None:
             on_frame(number, image, result)
         if stop is not None and stop.is_set():

@@ -11,6 +11,7 @@ import pytest
 
 from foveacl import InputValueError
 from foveacl.cli import main
+from foveacl.cli.detect_report import EvenSample
 from foveacl.io.outputs import Outputs
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
@@ -221,3 +222,14 @@ def test_a_whole_folder_replaces_only_an_earlier_one_of_its_kind(tmp_path):
         outputs.commit()
     assert [p.name for p in report.iterdir()] == ["summary.md"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "report"]
+
+
+def test_the_contact_sheet_sample_is_even_and_bounded():
+    sample = EvenSample(24)
+    for item in range(10_000):
+        sample.offer(item)
+        assert len(sample.items) < 48
+    picked = sample.spread()
+    assert len(picked) == 24 and picked[0] == 0
+    gaps = np.diff(picked)
+    assert gaps.max() <= 2 * gaps.min() and picked[-1] > 9_000

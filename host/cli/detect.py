@@ -20,12 +20,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import BinaryIO
 
 import cv2
 import numpy as np
 from tqdm import tqdm
 
-from foveacl.cli.detect_report import FramesDone, build_report, print_summary, rows_text, spread
+from foveacl.cli.detect_report import EvenSample, FramesDone, build_report, print_summary
 from foveacl.cli.signals import EXIT_SIGNAL_BASE, StopRequest
 from foveacl.errors import FoveaclError, error_kind
 from foveacl.frontend.rig import CameraRig
@@ -83,11 +84,13 @@ class _Run:
             else outputs.folder("--overlay", args.overlay)
         )  # fmt: skip
         self.done = FramesDone()
-        self.tiles: list[tuple[str, np.ndarray]] = []
+        self.tiles = EvenSample(SHEET_TILES)
         self.overlay: OverlayWriter | None = None
+        self.rows: BinaryIO | None = None  # the staged tracks file, open while frames run
 
     def on_frame(self, number: int, image: np.ndarray, result: FrameResult) -> None:
-        """After each frame: its overlay and contact-sheet tile, then its rows."""
+        """After each frame: its overlay and contact-sheet tile, then its rows (into the staged
+        tracks file, or onto standard output), so that memory stays flat over any run."""
         if self.overlay_output is not None or self.sheet is not None:
             canvas = draw(image, result.detections, result.tracks)
             if self.overlay_output is not None:
@@ -97,8 +100,12 @@ class _Run:
             updated = [t for t in result.tracks if not t.coasting]
             if self.sheet is not None and updated:
                 best = max(updated, key=lambda t: t.confidence)
-                self.tiles.append((f"#{number} id {best.track_id}", crop(image, best)))
-        self.done.add(result)
+                self.tiles.offer((f"#{number} id {best.track_id}", crop(image, best)))
+        rows = self.done.add(result)
+        if self.rows is not None:
+            self.rows.write(rows)
+        else:
+            sys.stdout.write(rows.decode())
 
     def detect(
         self, params: dict[str, object], rig: CameraRig | None, stop: StopRequest
@@ -106,10 +113,11 @@ class _Run:
         """Run the pipeline over the frames; return its result and why it failed (or None)."""
         progress = tqdm(total=self.source.count or None, unit="frame",
                         disable=not sys.stderr.isatty())  # fmt: skip
+        self.rows = self.out.temporary.open("wb") if self.out is not None else None
         try:
             result = detect_sequence(
                 self.source, detector=self.args.detector, params=params, device=self.args.device,
-                rig=rig, on_frame=self._progressing(progress), stop=stop.event,
+                rig=rig, on_frame=self._progressing(progress), stop=stop.event, keep=False,
             )  # fmt: skip
             return result, None
         except Exception as error:  # a device, a file or an overlay failing part-way
@@ -118,6 +126,9 @@ class _Run:
             progress.close()
             if self.overlay is not None:
                 self.overlay.close()  # a playable video of the frames written
+            if self.rows is not None:
+                self.rows.close()
+            sys.stdout.flush()
 
     def _progressing(self, progress: tqdm):
         def on_frame(number: int, image: np.ndarray, result: FrameResult) -> None:
@@ -130,10 +141,8 @@ class _Run:
         """Fill the staged outputs; return the report."""
         run = {"input": self.args.input, "detector": self.args.detector, "params": params}
         report = build_report(run, self.source, result, self.done, stopped)
-        if self.out is not None:
-            self.out.write(rows_text(self.done.rows))
         if self.sheet is not None:
-            _ok, png = cv2.imencode(".png", contact_sheet(spread(self.tiles, SHEET_TILES)))
+            _ok, png = cv2.imencode(".png", contact_sheet(self.tiles.spread()))
             self.sheet.write(png.tobytes())
         if self.report is not None:
             self.report.write(json.dumps(report, indent=1).encode())
@@ -160,9 +169,6 @@ def run(args: argparse.Namespace) -> int:
         stopped = failure or signalled
         report = detect_run.write(params, result, stopped)
         outputs.commit()
-    if args.out is None:
-        sys.stdout.write(rows_text(detect_run.done.rows).decode())
-        sys.stdout.flush()
     print_summary(report)
     if failure is not None:
         raise FoveaclError(

@@ -18,47 +18,34 @@ from foveacl.track.tracker import TrackReport
 
 @dataclass
 class FramesDone:
-    """What the frames finished so far gave, kept also when the run stops part-way.
+    """What the frames finished so far gave, in memory that does not grow with their number:
+    counts, and per confirmed track its first and last report.
 
     Attributes
     ----------
-    rows : list of tuple
-        MOTChallenge result rows.
-    tracks : list of TrackReport
-        Every confirmed track report, frame by frame.
-    frames, detections : int
-        Frames finished, detections before tracking.
+    frames, detections, rows : int
+        Frames finished, detections before tracking, MOTChallenge rows written.
+    tracks : dict of int to dict
+        Per confirmed track id, the report's entry (see :func:`build_report`).
     """
 
-    rows: list[tuple[float, ...]] = field(default_factory=list)
-    tracks: list[TrackReport] = field(default_factory=list)
     frames: int = 0
     detections: int = 0
+    rows: int = 0
+    tracks: dict[int, dict] = field(default_factory=dict)
 
-    def add(self, result: FrameResult) -> None:
-        self.rows.extend(track_rows(result.tracks))
-        self.tracks.extend(result.tracks)
+    def add(self, result: FrameResult) -> bytes:
+        """Count one finished frame; return its MOTChallenge rows as text."""
         self.frames += 1
         self.detections += len(result.detections)
+        for report in result.tracks:
+            self._note(report)
+        rows = track_rows(result.tracks)
+        self.rows += len(rows)
+        return rows_text(rows)
 
-
-def rows_text(rows: list[tuple[float, ...]]) -> bytes:
-    """The rows as a MOTChallenge result file."""
-    text = io.StringIO()
-    for frame, track, x, y, w, h, conf, *_unused in rows:
-        text.write(f"{frame},{track},{x:.2f},{y:.2f},{w:.2f},{h:.2f},{conf:.4f},-1,-1,-1\n")
-    return text.getvalue().encode()
-
-
-def _finite(value: float) -> float | None:
-    return value if math.isfinite(value) else None
-
-
-def _track_entries(reports: list[TrackReport]) -> list[dict]:
-    """Per confirmed track its first and last frame, directions and time to collision."""
-    tracks: dict[int, dict] = {}
-    for t in reports:
-        entry = tracks.setdefault(
+    def _note(self, t: TrackReport) -> None:
+        entry = self.tracks.setdefault(
             t.track_id,
             {"id": t.track_id, "first_frame": t.frame, "first_azimuth": t.azimuth,
              "first_elevation": t.elevation, "frames": 0},
@@ -68,7 +55,18 @@ def _track_entries(reports: list[TrackReport]) -> list[dict]:
             last_elevation=t.elevation, time_to_collision=_finite(t.time_to_collision),
             time_to_collision_sigma=_finite(t.time_to_collision_sigma),
         )  # fmt: skip
-    return list(tracks.values())
+
+
+def rows_text(rows: list[tuple[float, ...]]) -> bytes:
+    """The rows as lines of a MOTChallenge result file."""
+    text = io.StringIO()
+    for frame, track, x, y, w, h, conf, *_unused in rows:
+        text.write(f"{frame},{track},{x:.2f},{y:.2f},{w:.2f},{h:.2f},{conf:.4f},-1,-1,-1\n")
+    return text.getvalue().encode()
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
 
 
 def build_report(
@@ -90,8 +88,8 @@ def build_report(
         "frames": done.frames,
         "skipped": [asdict(skip) for skip in source.skipped],
         "detections": done.detections,
-        "rows": len(done.rows),
-        "tracks": _track_entries(done.tracks),
+        "rows": done.rows,
+        "tracks": list(done.tracks.values()),
         "seconds": seconds,
         "frames_per_second": done.frames / seconds if seconds else None,
         "stage_seconds": result.stage_seconds if result else {},
@@ -131,8 +129,31 @@ def print_summary(report: dict) -> None:
             )
 
 
-def spread(items: list, count: int) -> list:
-    """At most ``count`` of ``items``, evenly spread from the first to the last."""
-    if not items:
-        return []
-    return [items[i] for i in np.unique(np.linspace(0, len(items) - 1, count).astype(int))]
+class EvenSample:
+    """An evenly spread sample of a stream of items, held in bounded memory.
+
+    Every ``stride``-th item offered is kept; when ``2 * size`` are held, every other one goes
+    and the stride doubles, so the kept items stay evenly spread over the stream (the contact
+    sheet's tiles over any number of frames).
+    """
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.items: list = []
+        self.stride = 1
+        self.offered = 0
+
+    def offer(self, item: object) -> None:
+        if self.offered % self.stride == 0:
+            self.items.append(item)
+            if len(self.items) >= 2 * self.size:
+                self.items = self.items[::2]
+                self.stride *= 2
+        self.offered += 1
+
+    def spread(self) -> list:
+        """At most ``size`` of the kept items, evenly spread from the first to the last."""
+        if not self.items:
+            return []
+        picks = np.unique(np.linspace(0, len(self.items) - 1, self.size).astype(int))
+        return [self.items[i] for i in picks]

@@ -1,3 +1,3 @@
 """Files in and out: frame sources (videos and image folders), overlays and contact sheets,
-atomic writes, TOML files.
+atomic writes and output transactions (:mod:`foveacl.io.outputs`), TOML files.
 """

@@ -37,6 +37,11 @@ def _umask() -> int:
     return mask
 
 
+def _absolute(path: Path) -> Path:
+    """``path`` from the root, ``.`` and ``..`` taken out (symbolic links kept)."""
+    return Path(os.path.abspath(path))
+
+
 def _same(first: Path, second: Path) -> bool:
     """One path: equal once resolved, or one file under two names (a hard link)."""
     if first.resolve() == second.resolve():
@@ -59,11 +64,11 @@ class StagedFile:
     """
 
     def __init__(self, option: str, target: Path) -> None:
-        self.target = target
-        folder = target.absolute().parent
+        self.target = _absolute(target)
+        folder = self.target.parent
         try:
             descriptor, name = tempfile.mkstemp(
-                dir=folder, prefix=f".{target.name}.", suffix=PARTIAL + target.suffix
+                dir=folder, prefix=f".{self.target.name}.", suffix=PARTIAL + target.suffix
             )
         except OSError as error:
             raise InputValueError(
@@ -97,12 +102,12 @@ class StagedFolder:
     """
 
     def __init__(self, option: str, target: Path, whole: bool) -> None:
-        self.target = target
+        self.target = _absolute(target)
         self.whole = whole
-        folder = target.absolute().parent
+        folder = self.target.parent
         try:
             self.temporary = Path(
-                tempfile.mkdtemp(dir=folder, prefix=f".{target.name}.", suffix=PARTIAL)
+                tempfile.mkdtemp(dir=folder, prefix=f".{self.target.name}.", suffix=PARTIAL)
             )
         except OSError as error:
             raise InputValueError(
@@ -181,7 +186,7 @@ class Outputs:
         return self._stage(StagedFolder(option, target, whole=marker is not None))
 
     def _check(self, option: str, target: Path) -> Path:
-        folder = target.absolute().parent
+        folder = _absolute(target).parent
         if not folder.is_dir():
             raise InputValueError(f"{option} {target}: its folder {folder} does not exist")
         for given in self.inputs:
