@@ -20,7 +20,9 @@ import pytest
 
 from foveacl import Interrupted
 from foveacl.cli import main
+from foveacl.evaluation.evaluation import evaluate
 from foveacl.evaluation.groundtruth import discover
+from foveacl.evaluation.report import write_reports
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 
@@ -172,6 +174,17 @@ def test_a_failed_evaluation_leaves_the_earlier_report(sequences, tmp_path, caps
     error = capsys.readouterr().err
     assert "no OpenCL platform or device matches 'nosuch'" in error and "Traceback" not in error
     assert {p: p.read_bytes() for p in report.rglob("*") if p.is_file()} == files
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report", "results"]
+
+
+def test_write_reports_replaces_an_earlier_report_whole(sequences, tmp_path):
+    report = tmp_path / "report"
+    earlier_report(sequences, report)
+    (report / "stale.csv").write_text("from a run long ago")
+    results = evaluate(sequences, results=tmp_path / "results", overlays=False)
+    written = write_reports(results, report, 500.0)
+    assert not (report / "stale.csv").exists() and all(path.is_file() for path in written)
+    assert {path.parent for path in written} <= {report, report / "results"}
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report", "results"]
 
 

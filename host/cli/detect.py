@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from typing import BinaryIO
 
 import cv2
@@ -130,7 +131,9 @@ class _Run:
                 self.rows.close()
             sys.stdout.flush()
 
-    def _progressing(self, progress: tqdm):
+    def _progressing(self, progress: tqdm) -> Callable[[int, np.ndarray, FrameResult], None]:
+        """:meth:`on_frame`, then a tick of the progress bar."""
+
         def on_frame(number: int, image: np.ndarray, result: FrameResult) -> None:
             self.on_frame(number, image, result)
             progress.update(1)
