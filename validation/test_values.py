@@ -11,6 +11,7 @@ import pytest
 
 from foveacl import InputTypeError, InputValueError, gray
 from foveacl.detect.params import SOFTCORE_MODES, CmoParams, FoveaParams
+from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.frontend.rig import CameraRig
 from foveacl.io.frames import open_frames
@@ -156,3 +157,9 @@ def test_a_given_size_decides(tmp_path):
 def test_a_bad_size_is_refused(tmp_path, size, kind):
     with pytest.raises(kind, match=r"size: expected"):
         open_frames(tmp_path, size=size)
+
+
+@pytest.mark.parametrize("setting", [{"g": np.nan}, {"max_step": np.inf}])
+def test_the_global_adaptation_refuses_non_finite_settings(setting):
+    with pytest.raises(InputValueError, match=r"expected a finite number"):
+        GlobalAdaptation(**{"g": 150.0, **setting})

@@ -15,6 +15,7 @@ and then g moves only when the scene pushes the count out again.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from foveacl.errors import InputValueError
@@ -42,6 +43,10 @@ class GlobalAdaptation:
     g_max: float = 72.0 * 255.0
 
     def __post_init__(self) -> None:
+        for name in ("g", "initial_step", "min_step", "max_step", "g_min", "g_max"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise InputValueError(f"{name}: expected a finite number, got {value}")
         if not 0 <= self.low <= self.high:
             raise InputValueError(f"band: expected 0 <= low <= high, got [{self.low}, {self.high}]")
         self.step = self.initial_step
