@@ -38,15 +38,17 @@ soft core runs exactly the programs that assemble.
 
 from __future__ import annotations
 
+import contextlib
 import re
 import struct
 from dataclasses import dataclass, field, replace
+from numbers import Real
 from pathlib import Path
 
 import numpy as np
 
-from foveacl.errors import InputValueError
-from foveacl.ops.registry import REGISTRY, UNITS, ProcessingElement, Registry
+from foveacl.errors import InputTypeError, InputValueError
+from foveacl.ops.registry import FLOAT32_MAX, REGISTRY, UNITS, ProcessingElement, Registry
 
 PROGRAMS = Path(__file__).with_name("programs")
 """Built-in programs: ``host/programs/NAME.fovea``."""
@@ -118,7 +120,6 @@ class Instruction:
         for name, value in (("source A", a), ("source B", b), ("target", self.target)):
             if not 0 <= value < 32:
                 raise InputValueError(f"{self.where()}: {name} slot {value} does not fit 5 bits")
-        imm = struct.unpack("<I", struct.pack("<f", self.immediate))[0]
         return (
             UNITS.index(op.unit) << 60
             | op.code << 54
@@ -127,8 +128,17 @@ class Instruction:
             | self.target << 39
             | int(self.repeat) << 38
             | int(self.until_no_change) << 37
-            | imm
+            | self._immediate_bits()
         )
+
+    def _immediate_bits(self) -> int:
+        """The immediate's IEEE single as 32 bits."""
+        try:
+            return struct.unpack("<I", struct.pack("<f", self.immediate))[0]
+        except (OverflowError, struct.error):  # too large for a single, or not a number
+            kind = InputValueError if isinstance(self.immediate, Real) else InputTypeError
+            text = f"{self.where()}: immediate {self.immediate!r} does not fit an IEEE single"
+            raise kind(text) from None
 
     @classmethod
     def decode(cls, word: int, registry: Registry = REGISTRY) -> Instruction:
@@ -136,10 +146,17 @@ class Instruction:
 
         Raises
         ------
+        InputTypeError
+            A word that is not an integer (a bool neither).
         InputValueError
             A word outside 0 .. 2**64 - 1, an unknown unit or opcode, or reserved bits set.
         """
-        if not isinstance(word, int) or not 0 <= word < 1 << 64:
+        if isinstance(word, (bool, np.bool_)) or not isinstance(word, (int, np.integer)):
+            raise InputTypeError(
+                f"word {word!r}: an instruction word is an integer, got {type(word).__name__}"
+            )
+        word = int(word)
+        if not 0 <= word < 1 << 64:
             raise InputValueError(f"word {word!r}: an instruction word is an integer of 64 bits")
         unit, code = word >> 60 & 0xF, word >> 54 & 0x3F
         op = registry.by_code(unit, code)
@@ -174,7 +191,9 @@ class Instruction:
 
 
 def _float32_text(value: float) -> str:
-    """The shortest text that assembles back to the same single-precision immediate."""
+    """The shortest text that assembles back to the same single (a value none holds: repr)."""
+    if not isinstance(value, (int, float, np.number)) or abs(value) > FLOAT32_MAX:
+        return repr(value)
     return np.format_float_positional(np.float32(value), unique=True, trim="-")
 
 
@@ -328,7 +347,17 @@ def encode(program: list[Instruction]) -> list[int]:
 
 
 def decode(words: list[int], registry: Registry = REGISTRY) -> list[Instruction]:
-    """The instructions of instruction words."""
+    """The instructions of instruction words.
+
+    Raises
+    ------
+    InputTypeError
+        ``words`` is not a sequence of integers.
+    InputValueError
+        A word that does not decode (see :meth:`Instruction.decode`).
+    """
+    if isinstance(words, (str, bytes)) or not hasattr(words, "__iter__"):
+        raise InputTypeError(f"words: expected a sequence of integers, got {type(words).__name__}")
     return [Instruction.decode(word, registry) for word in words]
 
 
@@ -345,15 +374,26 @@ def load_program(spec: str) -> list[Instruction]:
     ValueError
         Neither a readable file nor a built-in name, or the text does not assemble.
     """
-    path = Path(spec)
-    if not path.is_file():
-        path = PROGRAMS / f"{spec}.fovea"
-    if not path.is_file():
-        raise InputValueError(
-            f"program: {spec!r} is neither a program file nor a built-in program "
-            f"({', '.join(builtin_programs())})"
-        )
+    path = _program_file(spec)
     try:
-        return assemble(path.read_text())
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputValueError(f"program: cannot read {path} as text: {error}") from None
+    try:
+        return assemble(text)
     except ValueError as error:
         raise InputValueError(f"{path.name}: {error}") from None
+
+
+def _program_file(spec: str) -> Path:
+    """The file of a program argument: a path, else a built-in program's file."""
+    if not isinstance(spec, str):
+        raise InputTypeError(f"program: expected a file or a name, got {type(spec).__name__}")
+    for path in (Path(spec), PROGRAMS / f"{spec}.fovea"):
+        with contextlib.suppress(OSError, ValueError):  # a name too long, or with a NUL in it
+            if path.is_file():
+                return path
+    raise InputValueError(
+        f"program: {spec!r} is neither a program file nor a built-in program "
+        f"({', '.join(builtin_programs())})"
+    )

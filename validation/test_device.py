@@ -9,6 +9,7 @@ import pyopencl as cl
 import pytest
 
 import foveacl.runtime.device
+import foveacl.runtime.selection
 from foveacl import (
     KernelBuildError,
     NoOpenCLPlatformError,
@@ -135,6 +136,6 @@ def test_optional_runtimes_are_listed_by_name():
 
 
 def test_an_alias_without_its_runtime_says_how_to_install_it(monkeypatch):
-    monkeypatch.setattr(foveacl.runtime.device, "_platforms", lambda: cl.get_platforms()[:0])
+    monkeypatch.setattr(foveacl.runtime.selection, "_platforms", lambda: cl.get_platforms()[:0])
     with pytest.raises(NoOpenCLPlatformError, match=r"no OpenCL platform is 'oclgrind'.*apt-get"):
         open_device("oclgrind")

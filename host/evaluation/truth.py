@@ -137,7 +137,10 @@ def image_size(path: Path) -> tuple[int, int]:
         head = handle.read(24)
     if head[:8] == PNG_SIGNATURE and head[12:16] == b"IHDR":
         return struct.unpack(">II", head[16:24])
-    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    try:
+        image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    except cv2.error:  # a header OpenCV refuses to allocate for
+        image = None
     if image is None:
         raise InputValueError(f"{path}: not a readable image")
     return image.shape[1], image.shape[0]
