@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import cv2
 import numpy as np
 import pytest
@@ -166,3 +168,183 @@ def test_the_contrast_mask_comes_only_from_the_host(device):
     with pytest.raises(cl.RuntimeError, match="FCL_CONTRAST_K is not defined"):
         cl.Program(device.context, source).build(options=options)
     cl.Program(device.context, source).build(options=[*options, contrast_define(CENTRE_SURROUND)])
+
+
+# ---- the box-sum path of ring masks, the fused candidates sweep, the packed outputs ----------
+
+ODD_SIZES = [(1, 17), (2, 3), (31, 33), (45, 70), (97, 211), (40, 4650)]
+
+
+def ring_mask(values: tuple[int, int, int, int]) -> np.ndarray:
+    """The 7 x 7 mask with value values[e] on the square ring at distance e from the centre."""
+    return np.choose(preprocess.RING_DISTANCE, values).astype(np.int16)
+
+
+RING_MASKS = {
+    "centre-surround": CENTRE_SURROUND,
+    "wide": ring_mask((-64, 0, 4, 0)),  # a dark dot in a bright ring at distance 2
+    "extreme": ring_mask((-120, 15, 0, 0)),  # box weight -135 x 255: partial sums past int16
+    "four rings": ring_mask((8, 2, -3, 1)),  # every box weight non-zero
+}
+ALMOST_RING_MASKS = {
+    "one tap off the ring": CENTRE_SURROUND + np.pad([[1, -1]], ((0, 6), (0, 5))).astype(np.int16),
+    "centre off its ring": CENTRE_SURROUND + np.pad([[0, 0, 0], [0, 1, 0], [-1, 0, 0]],
+                                                    ((2, 2), (2, 2))).astype(np.int16),
+    "mirrored half": np.pad([[-1, 0, 1]], ((3, 3), (2, 2))).astype(np.int16),
+}  # fmt: skip
+
+
+def test_ring_masks_are_detected_from_their_coefficients():
+    for name, kernel in RING_MASKS.items():
+        checked = preprocess.check_contrast_kernel(kernel)
+        assert preprocess.has_rings(checked), name
+        assert "-DFCL_CONTRAST_RINGS=1" in preprocess.contrast_defines(checked), name
+        assert "-DFCL_CONTRAST_RINGS=1" not in preprocess.contrast_defines(checked, general=True)
+    for name, kernel in ALMOST_RING_MASKS.items():
+        checked = preprocess.check_contrast_kernel(kernel)
+        assert not preprocess.has_rings(checked), name
+        assert preprocess.contrast_defines(checked) == preprocess.contrast_defines(checked, True)
+
+
+def _extreme_frame(rng, size: tuple[int, int]) -> np.ndarray:
+    """Random pixels, with 0 / 255 blocks that drive the contrast to its extremes."""
+    frame = rng.integers(0, 256, size, dtype=np.uint8)
+    frame[: size[0] // 2, : size[1] // 3] = 255 * (rng.random((size[0] // 2, size[1] // 3)) < 0.5)
+    return frame
+
+
+@pytest.mark.parametrize("name", [*RING_MASKS, *ALMOST_RING_MASKS])
+@pytest.mark.parametrize("size", ODD_SIZES)
+def test_the_box_path_equals_the_general_path_and_opencv(name, size, rng):
+    kernel = {**RING_MASKS, **ALMOST_RING_MASKS}[name]
+    frame = _extreme_frame(rng, size)
+    expected = reference_contrast(frame, kernel)
+    np.testing.assert_array_equal(preprocess.contrast(frame, kernel), expected)
+    np.testing.assert_array_equal(preprocess.contrast(frame, kernel, general=True), expected)
+
+
+def reference_density(frame: np.ndarray, kernel: np.ndarray, a: float, g: float) -> np.ndarray:
+    contrast = reference_contrast(frame, kernel)
+    density = cv2.boxFilter(
+        np.abs(contrast.astype(np.float64)), -1, (7, 7), normalize=False,
+        borderType=cv2.BORDER_REPLICATE,
+    )  # fmt: skip
+    level = np.float32(a) * (density.astype(np.float32) / np.float32(49)) + np.float32(g)
+    return contrast.astype(np.float32) > level
+
+
+@pytest.mark.parametrize("general", [False, True])
+@pytest.mark.parametrize("name", ["centre-surround", "extreme", "one tap off the ring"])
+@pytest.mark.parametrize("size", ODD_SIZES)
+def test_fused_candidates_equal_opencv_on_both_paths(general, name, size, rng):
+    kernel = {**RING_MASKS, **ALMOST_RING_MASKS}[name]
+    frame = _extreme_frame(rng, size)
+    for a, g in [(1.0, 300.0), (0.5, 20.0)]:
+        result = preprocess.candidates(frame, a, g, kernel, general=general)
+        expected = reference_density(frame, kernel, a, g)
+        np.testing.assert_array_equal(result.mask, expected)
+        np.testing.assert_array_equal(result.tile_counts, tile_sums(expected))
+
+
+@pytest.mark.parametrize(
+    "a,g",
+    [(-1.5, 30.0), (-0.0, 0.5), (0.0, -7.0), (2.0, 1e9), (1.0, -1e9), (float("nan"), 5.0),
+     (1.0, float("nan")), (1.0, float("inf")), (np.float32(1e-30), 32767.5)],
+)  # fmt: skip
+def test_the_threshold_early_out_never_drops_a_candidate(a, g, rng):
+    """Rows whose contrast is nowhere above floor(g) are skipped only where a >= 0 makes that
+    exact; negative or NaN weights and extreme or NaN constants take the full comparison."""
+    frame = _extreme_frame(rng, (70, 90))
+    result = preprocess.candidates(frame, a, g)
+    expected = reference_density(frame, CENTRE_SURROUND, a, g)
+    np.testing.assert_array_equal(result.mask, expected)
+    np.testing.assert_array_equal(result.tile_counts, tile_sums(expected))
+
+
+def reference_moments(mask: np.ndarray) -> np.ndarray:
+    """Per 32 x 32 tile, the sums of the candidates' column and row inside the tile."""
+    rows, cols = -(-mask.shape[0] // TILE), -(-mask.shape[1] // TILE)
+    padded = np.zeros((rows * TILE, cols * TILE), np.int64)
+    padded[: mask.shape[0], : mask.shape[1]] = mask
+    tiles = padded.reshape(rows, TILE, cols, TILE)
+    inside = np.arange(TILE)
+    columns = (tiles * inside[None, None, None, :]).sum(axis=(1, 3))
+    return np.stack([columns, (tiles * inside[None, :, None, None]).sum(axis=(1, 3))], -1)
+
+
+@pytest.mark.parametrize("size", [(37, 100), (130, 7), (200, 333)])
+def test_tile_moments_and_fovea_centroids(size, rng):
+    from foveacl.frontend.preprocessor import Preprocessor
+
+    frame = rng.integers(0, 256, size, dtype=np.uint8)
+    for found in (preprocess.candidates(frame, 0.3, 40.0),
+                  preprocess.adaptive_threshold(frame, 5, 9.0, invert=True)):  # fmt: skip
+        np.testing.assert_array_equal(found.tile_moments, reference_moments(found.mask))
+    found = Preprocessor(size[1], size[0], g=40.0, a=0.3, adapt=False).run(frame)
+    for (px, py), (x, y, w, h) in zip(found.positions, found.foveas, strict=True):
+        region = found.mask[y : y + h, x : x + w]
+        columns, rows = region.sum(axis=0), region.sum(axis=1)
+        total = columns.sum()
+        assert (px, py) == (x + columns @ np.arange(len(columns)) / total,
+                            y + rows @ np.arange(len(rows)) / total)  # fmt: skip
+
+
+def test_a_preprocessor_reuses_its_buffers_and_leaves_earlier_results_alone(rng):
+    from foveacl.frontend.preprocessor import Preprocessor
+
+    frames = [_extreme_frame(rng, (90, 150)) for _ in range(3)]
+    preprocessor = Preprocessor(150, 90, g=200.0, adapt=False)
+    buffers = (preprocessor.frame.buffer, preprocessor.sweep.found.buffer)
+    found = [preprocessor.run(frame) for frame in frames]
+    assert (preprocessor.frame.buffer, preprocessor.sweep.found.buffer) == buffers
+    for frame, candidates in zip(frames, found, strict=True):
+        expected = reference_density(frame, CENTRE_SURROUND, 1.0, 200.0)
+        np.testing.assert_array_equal(candidates.mask, expected)
+        np.testing.assert_array_equal(candidates.tile_counts, tile_sums(expected))
+
+
+def test_the_box_path_is_clang_clean_under_every_hls_profile(tmp_path):
+    from validation.test_kernel_sources import PROFILES, ROOT, clang
+
+    for profile, options in PROFILES.items():
+        done = clang(
+            "-Xclang", "-finclude-default-header", "-fsyntax-only", "-Werror",
+            "-Wno-unknown-attributes", "-Wno-unknown-pragmas", "-DFCL_CONTRAST_RINGS=1",
+            *options, str(ROOT / "preproc" / "contrast.cl"),
+        )  # fmt: skip
+        assert done.returncode == 0, f"{profile}: {done.stderr}"
+
+
+OCLGRIND_SCRIPT = """
+import numpy as np
+from validation.test_preprocess import (ALMOST_RING_MASKS, RING_MASKS, _extreme_frame,
+    reference_contrast, reference_density)
+from foveacl.frontend import preproc_kernels as preprocess
+rng = np.random.default_rng(3)
+wrong = []
+for size in [(45, 70), (3, 17)]:
+    frame = _extreme_frame(rng, size)
+    for name in ["wide", "one tap off the ring"]:
+        kernel = {**RING_MASKS, **ALMOST_RING_MASKS}[name]
+        for general in (False, True):
+            if not np.array_equal(preprocess.contrast(frame, kernel, general=general),
+                                  reference_contrast(frame, kernel)):
+                wrong.append(("contrast", size, name, general))
+            found = preprocess.candidates(frame, -0.5, 10.0, kernel, general=general)
+            if not np.array_equal(found.mask, reference_density(frame, kernel, -0.5, 10.0)):
+                wrong.append(("candidates", size, name, general))
+print("wrong:", wrong or "none")
+"""
+
+
+@pytest.mark.slow
+def test_both_contrast_paths_are_clean_under_oclgrind(tmp_path):
+    """The op set (validation/oclgrind_opset.py) runs the default mask's box path; this runs the
+    general path, a wide ring mask and the contrast plane, on frames narrower than a strip too."""
+    from validation.test_oclgrind import PROBLEMS, run_under_oclgrind
+
+    done, log = run_under_oclgrind(tmp_path, sys.executable, "-c", OCLGRIND_SCRIPT)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "wrong: none" in done.stdout, done.stdout
+    problems = [line for line in log.splitlines() if PROBLEMS.search(line)]
+    assert not problems, "\n".join(problems[:20])

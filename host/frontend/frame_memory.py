@@ -1,10 +1,14 @@
-"""The frame memory: a camera frame on the device, and the candidate mask read back from it.
+"""The frame memory: a camera frame on the device, and the candidates read back from it.
 
 A frame of any size is stored as uint8 with a row pitch and a row count rounded up to 32
 (:data:`~foveacl.machine.dimensions.TILE`), so that 32 x 32 tiles cover it; the preprocessor
 kernels (``kernels/preproc/``) sweep it band by band, and the fovea DMA (``kernels/dma/``) and the
 cloud-edge probe read from it.  The kernels apply the replicate border of the real frame, so the
 padding's contents never reach a result.
+
+A thresholding kernel writes its candidates into one packed buffer (``kernels/preproc/frame.h``):
+per tile its candidate count and the first moments of its candidates, then the bit mask.
+:class:`FoundBuffer` holds that buffer for a frame size and reads it back in one transfer.
 """
 
 from __future__ import annotations
@@ -16,17 +20,22 @@ import pyopencl as cl
 
 from foveacl.errors import InputValueError
 from foveacl.frontend.frame_input import check_frame
-from foveacl.machine.dimensions import TILE
+from foveacl.machine.dimensions import FOVEA_TILES, TILE
 from foveacl.runtime.device import DeviceContext, default_device
+
+TILE_WORDS = 4
+"""uint32 words a tile's statistics take in the packed output: count, column sum, row sum, 0."""
 
 
 @dataclass
 class DeviceFrame:
     """A frame on the device: uint8, ``pitch`` bytes a row, ``rows`` rows (both multiples of 32).
 
-    Frames go up through a padded host copy in one transfer: a rectangular write
-    (clEnqueueWriteBufferRect) would leave the padding as it was, which Oclgrind then reports as
-    uninitialised wherever a strip of 16 pixels reaches past the frame's last column.
+    The buffer is zeroed when it is allocated, and a frame goes up in one copy: its rows are
+    mapped (clEnqueueMapBuffer, to write: on a CPU device the buffer itself, on others one
+    transfer when they are unmapped) and the frame is written into them with zeros in the padding
+    columns; the padding rows keep their zeros.  So no read of the padding is ever uninitialised
+    (Oclgrind checks; it does not follow a rectangular write, clEnqueueWriteBufferRect).
     """
 
     device: DeviceContext
@@ -35,18 +44,17 @@ class DeviceFrame:
     height: int
     pitch: int
     rows: int
-    staging: np.ndarray
 
     @classmethod
     def allocate(cls, width: int, height: int, device: DeviceContext | None = None) -> DeviceFrame:
         """A zeroed frame buffer for ``width`` x ``height`` frames, reused frame after frame."""
         device = device or default_device()
         pitch, rows = -(-width // TILE) * TILE, -(-height // TILE) * TILE
-        staging = np.zeros((rows, pitch), np.uint8)
+        zeros = np.zeros((rows, pitch), np.uint8)
         buffer = cl.Buffer(
-            device.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR, hostbuf=staging
+            device.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR, hostbuf=zeros
         )
-        return cls(device, buffer, width, height, pitch, rows, staging)
+        return cls(device, buffer, width, height, pitch, rows)
 
     @classmethod
     def of(cls, frame: object, device: DeviceContext | None = None) -> DeviceFrame:
@@ -56,14 +64,32 @@ class DeviceFrame:
         target.upload(pixels)
         return target
 
-    def upload(self, frame: np.ndarray) -> None:
-        """Copy a checked (H, W) uint8 frame of this size into the buffer."""
+    def upload(self, frame: np.ndarray, wait_for: list[cl.Event] | None = None) -> None:
+        """Copy a checked (H, W) C-contiguous uint8 frame of this size into the buffer.
+
+        Parameters
+        ----------
+        frame : numpy.ndarray
+            The frame; the copy is complete when this returns.
+        wait_for : list of pyopencl.Event, optional
+            Commands on other queues that must finish reading the previous frame first (the DMA).
+        """
         if frame.shape != (self.height, self.width):
             raise InputValueError(
                 f"frame: expected {self.height} x {self.width} pixels, got {frame.shape}"
             )
-        self.staging[: self.height, : self.width] = frame
-        cl.enqueue_copy(self.device.queue, self.buffer, self.staging)
+        mapped, _event = cl.enqueue_map_buffer(
+            self.device.queue,
+            self.buffer,
+            cl.map_flags.WRITE_INVALIDATE_REGION,
+            0,
+            (self.height, self.pitch),
+            np.uint8,
+            wait_for=wait_for,
+        )
+        mapped[:, : self.width] = frame
+        mapped[:, self.width :] = 0
+        mapped.base.release(self.device.queue)
 
     @property
     def bands(self) -> int:
@@ -73,7 +99,7 @@ class DeviceFrame:
 
 @dataclass
 class CandidateMask:
-    """Candidate pixels of a frame, packed as the kernels write them, and their tile counts.
+    """Candidate pixels of a frame, packed as the kernels write them, and their tile statistics.
 
     Attributes
     ----------
@@ -82,12 +108,15 @@ class CandidateMask:
     width, height : int
         The real frame size.
     tile_counts : numpy.ndarray of uint32, (ceil(H / 32), ceil(W / 32))
+    tile_moments : numpy.ndarray of uint32, (ceil(H / 32), ceil(W / 32), 2)
+        Per tile, the sums of its candidates' column and row inside the tile (0..31 each).
     """
 
     words: np.ndarray
     width: int
     height: int
     tile_counts: np.ndarray
+    tile_moments: np.ndarray
 
     @property
     def mask(self) -> np.ndarray:
@@ -100,3 +129,65 @@ class CandidateMask:
         words = self.words[y:y1, x // 16 : -(-x1 // 16)]
         bits = np.unpackbits(words.view(np.uint8), axis=1, bitorder="little")
         return bits[:, : x1 - x].astype(bool)
+
+    def centroids(self, foveas: np.ndarray) -> np.ndarray:
+        """The centroid (x, y) of the candidate pixels inside each fovea, from the tile moments.
+
+        Parameters
+        ----------
+        foveas : numpy.ndarray of int, (K, 4)
+            x, y, width, height of 128 x 128 foveas on 32-pixel boundaries (a placement's).
+
+        Returns
+        -------
+        numpy.ndarray of float, (K, 2)
+            ``x + sum(column - x) / count`` and the same for y, the sums exact in integers; the
+            fovea's centre where it holds no candidate.
+        """
+        origins = np.asarray(foveas, np.int64)[:, :2].reshape(-1, 2)
+        tiles = self.tile_counts.shape
+        stats = np.zeros((tiles[0] + FOVEA_TILES, tiles[1] + FOVEA_TILES, 3), np.int64)
+        ty, tx = np.indices(tiles)
+        stats[: tiles[0], : tiles[1], 0] = self.tile_counts
+        # frame columns and rows of the candidates: the moments plus each tile's origin
+        stats[: tiles[0], : tiles[1], 1] = self.tile_moments[..., 0] + tx * TILE * self.tile_counts
+        stats[: tiles[0], : tiles[1], 2] = self.tile_moments[..., 1] + ty * TILE * self.tile_counts
+        windows = np.lib.stride_tricks.sliding_window_view(
+            stats, (FOVEA_TILES, FOVEA_TILES), (0, 1)
+        )
+        sums = windows[origins[:, 1] // TILE, origins[:, 0] // TILE].sum(axis=(-2, -1))
+        count, offsets = sums[:, 0], sums[:, 1:] - origins * sums[:, :1]
+        centres = origins + FOVEA_TILES * TILE / 2
+        safe = np.maximum(count, 1)[:, None]
+        return np.where(count[:, None] > 0, origins + offsets / safe, centres)
+
+
+class FoundBuffer:
+    """The packed output of a thresholding kernel for one frame memory, allocated once.
+
+    Parameters
+    ----------
+    frame : DeviceFrame
+        The frame memory the kernel sweeps: one band of tiles per work-group.
+    """
+
+    def __init__(self, frame: DeviceFrame) -> None:
+        self.frame = frame
+        self.tiles_x = frame.pitch // TILE
+        self.tile_words = TILE_WORDS * self.tiles_x * frame.bands
+        self.mask_words = frame.rows * frame.pitch // 16
+        self.buffer = cl.Buffer(
+            frame.device.context, cl.mem_flags.READ_WRITE, 4 * self.tile_words + 2 * self.mask_words
+        )
+
+    def read(self) -> CandidateMask:
+        """Wait for the kernel and read its output back in one transfer, into new host arrays."""
+        frame = self.frame
+        found = np.empty(self.tile_words + self.mask_words // 2, np.uint32)
+        cl.enqueue_copy(frame.device.queue, found, self.buffer)
+        frame.device.commands_completed()
+        tiles = (-(-frame.height // TILE), -(-frame.width // TILE))
+        stats = found[: self.tile_words].reshape(frame.bands, self.tiles_x, TILE_WORDS)
+        stats = stats[: tiles[0], : tiles[1]]
+        words = found[self.tile_words :].view(np.uint16).reshape(frame.rows, frame.pitch // 16)
+        return CandidateMask(words, frame.width, frame.height, stats[..., 0], stats[..., 1:3])

@@ -1,11 +1,18 @@
 """Host side of the full-frame preprocessor kernels (paper sections 4.3, 5.2, ``kernels/preproc/``).
 
-The 7 x 7 zero-sum contrast enhancement (``contrast.cl``), the edge-density space-variant
-threshold with 32 x 32 tile counts (``candidates.cl``), and the FPGA preprocessor's own adaptive
-threshold (``adaptive.cl``).  Each takes a camera frame (see :mod:`foveacl.frontend.frame_input`)
-or, for the ``*_candidates`` functions, a frame already in the frame memory
-(:class:`~foveacl.frontend.frame_memory.DeviceFrame`).  Frames of any size are accepted: every
-kernel applies the replicate border of the real frame, and padding pixels are never candidates.
+The 7 x 7 zero-sum contrast enhancement alone (``contrast.cl``: ``preproc_contrast``), the
+contrast fused with the edge-density space-variant threshold and the 32 x 32 tile statistics
+(``contrast.cl``: ``preproc_candidates``), and the FPGA preprocessor's own adaptive threshold
+(``adaptive.cl``).  Each takes a camera frame (see :mod:`foveacl.frontend.frame_input`); a
+:class:`ThresholdSweep` binds a thresholding kernel to a frame memory
+(:class:`~foveacl.frontend.frame_memory.DeviceFrame`) and its output buffer once, for frame after
+frame.  Frames of any size are accepted: every kernel applies the replicate border of the real
+frame, and padding pixels are never candidates.
+
+A contrast mask that is constant on each square ring around its centre (the default
+centre-surround mask is) is computed as a combination of box sums (``FCL_CONTRAST_RINGS``, see
+``kernels/preproc/contrast.h``); any other mask takes the general path of 49 taps.  Both give the
+same int16 contrast, bit for bit.
 """
 
 from __future__ import annotations
@@ -14,19 +21,23 @@ import numpy as np
 import pyopencl as cl
 
 from foveacl.errors import InputValueError
-from foveacl.frontend.frame_memory import CandidateMask, DeviceFrame
-from foveacl.machine.dimensions import CENTRE_SURROUND, TILE, contrast_define
+from foveacl.frontend.frame_memory import CandidateMask, DeviceFrame, FoundBuffer
+from foveacl.machine.dimensions import CENTRE_SURROUND, contrast_define
 from foveacl.runtime.device import DeviceContext
 from foveacl.runtime.launch import KernelName, launch
 
 ADAPTIVE_BLOCKS = (3, 5, 7)
 """Neighbourhoods the FPGA preprocessor's adaptive threshold offers."""
 
+CONTRAST_FILE = "preproc/contrast.cl"
+RING_DISTANCE = np.maximum.outer(np.abs(np.arange(7) - 3), np.abs(np.arange(7) - 3))
+"""The Chebyshev distance of each tap of a 7 x 7 mask from its centre: its square ring."""
+
 
 def check_contrast_kernel(kernel: np.ndarray) -> np.ndarray:
     """A 7 x 7 integer zero-sum kernel whose positive and negative parts each sum to <= 128.
 
-    That bound keeps every partial sum of a uint8 frame inside int16.
+    That bound keeps every contrast value of a uint8 frame inside int16.
 
     Returns
     -------
@@ -49,6 +60,18 @@ def check_contrast_kernel(kernel: np.ndarray) -> np.ndarray:
     return kernel.astype(np.int16)
 
 
+def has_rings(kernel: np.ndarray) -> bool:
+    """Whether a 7 x 7 mask is constant on each square ring around its centre (box sums apply)."""
+    return all(np.ptp(kernel[ring == RING_DISTANCE]) == 0 for ring in range(4))
+
+
+def contrast_defines(kernel: np.ndarray, general: bool = False) -> tuple[str, ...]:
+    """The build options of ``contrast.cl`` for a checked mask: the mask, and the box-sum path
+    when the mask has rings and ``general`` does not ask for the 49-tap path."""
+    rings = ("-DFCL_CONTRAST_RINGS=1",) if has_rings(kernel) and not general else ()
+    return (contrast_define(kernel), *rings)
+
+
 def check_adaptive(block: int, constant: float) -> None:
     """Reject an adaptive-threshold neighbourhood or constant the FPGA does not offer."""
     if block not in ADAPTIVE_BLOCKS:
@@ -58,14 +81,33 @@ def check_adaptive(block: int, constant: float) -> None:
 
 
 def contrast(
-    frame: np.ndarray, kernel: np.ndarray = CENTRE_SURROUND, *, device: DeviceContext | None = None
+    frame: np.ndarray,
+    kernel: np.ndarray = CENTRE_SURROUND,
+    *,
+    general: bool = False,
+    device: DeviceContext | None = None,
 ) -> np.ndarray:
     """Contrast enhancement: the 7 x 7 zero-sum ``kernel`` over the frame, int16 (H, W).
 
     Equal to ``cv2.filter2D(frame, cv2.CV_16S, kernel, borderType=cv2.BORDER_REPLICATE)``.
+    ``general`` takes the 49-tap path even for a mask with rings (the box path's reference).
     """
     target = DeviceFrame.of(frame, device)
-    plane = _contrast_plane(target, check_contrast_kernel(kernel))
+    checked = check_contrast_kernel(kernel)
+    plane = cl.Buffer(
+        target.device.context, cl.mem_flags.READ_WRITE, 2 * target.pitch * target.rows
+    )
+    launch(
+        target.device,
+        (CONTRAST_FILE, "preproc_contrast"),
+        target.bands,
+        target.buffer,
+        plane,
+        target.width,
+        target.height,
+        target.pitch,
+        defines=contrast_defines(checked, general),
+    )
     out = np.empty((target.rows, target.pitch), np.int16)
     cl.enqueue_copy(target.device.queue, out, plane)
     target.device.commands_completed()
@@ -78,6 +120,7 @@ def candidates(
     g: float,
     kernel: np.ndarray = CENTRE_SURROUND,
     *,
+    general: bool = False,
     device: DeviceContext | None = None,
 ) -> CandidateMask:
     """Space-variant threshold of the contrast: ``C > a * mean7x7(|C|) + g``, with tile counts.
@@ -92,16 +135,13 @@ def candidates(
         The global constant, adapted frame by frame to keep the candidate count in a band.
     kernel : numpy.ndarray
         The contrast kernel.
+    general : bool
+        Take the contrast's 49-tap path even for a mask with rings.
     """
-    return density_candidates(DeviceFrame.of(frame, device), check_contrast_kernel(kernel), a, g)
-
-
-def density_candidates(frame: DeviceFrame, kernel: np.ndarray, a: float, g: float) -> CandidateMask:
-    """:func:`candidates` of a frame already on the device, with a checked kernel."""
-    plane = _contrast_plane(frame, kernel)
-    return _candidate_mask(
-        frame, ("preproc/candidates.cl", "preproc_candidates"), (), plane, float(a), float(g)
+    sweep = ThresholdSweep.density(
+        DeviceFrame.of(frame, device), check_contrast_kernel(kernel), a, general
     )
+    return sweep.run(g)
 
 
 def adaptive_threshold(
@@ -128,76 +168,78 @@ def adaptive_threshold(
         Candidates are the pixels at or below mean - constant (dark objects).
     """
     check_adaptive(block, constant)
-    return adaptive_candidates(DeviceFrame.of(frame, device), block, constant, invert)
+    return ThresholdSweep.adaptive(DeviceFrame.of(frame, device), block, constant, invert).run()
 
 
-def adaptive_candidates(
-    frame: DeviceFrame, block: int, constant: float, invert: bool
-) -> CandidateMask:
-    """:func:`adaptive_threshold` of a frame already on the device, with checked parameters."""
-    delta = int(np.floor(constant) if invert else np.ceil(constant))  # as OpenCV rounds it
-    return _candidate_mask(
-        frame,
-        ("preproc/adaptive.cl", "preproc_adaptive"),
-        (f"-DADAPTIVE_BLOCK={block}",),
-        frame.buffer,
-        delta,
-        int(invert),
-    )
+class ThresholdSweep:
+    """A thresholding kernel bound to a frame memory and its packed output buffer, set up once.
 
+    The kernel object is this sweep's own, its arguments set when it is made; a frame costs one
+    launch and one read-back (:meth:`run`).  Made by :meth:`density` or :meth:`adaptive`.
 
-def _contrast_plane(frame: DeviceFrame, kernel: np.ndarray) -> cl.Buffer:
-    """Run the contrast kernel, built for ``kernel``'s coefficients, into a new int16 plane."""
-    device = frame.device
-    plane = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 2 * frame.pitch * frame.rows)
-    launch(
-        device,
-        ("preproc/contrast.cl", "preproc_contrast"),
-        frame.bands,
-        frame.buffer,
-        plane,
-        frame.width,
-        frame.height,
-        frame.pitch,
-        defines=(contrast_define(kernel),),
-    )
-    return plane
-
-
-def _candidate_mask(
-    frame: DeviceFrame,
-    kernel: KernelName,
-    defines: tuple[str, ...],
-    source: cl.Buffer,
-    *parameters: float | int,
-) -> CandidateMask:
-    """Run a thresholding kernel over ``source`` (one band a work-group) and read back its mask.
-
-    The kernel takes ``(source, mask, tile_counts, *parameters, width, height, pitch)`` and
-    writes the packed candidate bits and the 32 x 32 tile counts of the padded frame; the counts
-    come back cut to the real frame's tiles.
+    Parameters
+    ----------
+    frame : DeviceFrame
+        The frame memory the kernel sweeps.
+    kernel : (str, str)
+        Kernel file and function name; it takes ``(frame, found, *parameters, width, height,
+        pitch)``.
+    defines : tuple of str
+        Its build options.
+    parameters : tuple of float or int
+        Its parameters (Python floats are passed as float32, ints as int32).
     """
-    device = frame.device
-    strips, tiles_x = frame.pitch // 16, frame.pitch // TILE
-    mask = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 2 * strips * frame.rows)
-    counts = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 4 * tiles_x * frame.bands)
-    launch(
-        device,
-        kernel,
-        frame.bands,
-        source,
-        mask,
-        counts,
-        *parameters,
-        frame.width,
-        frame.height,
-        frame.pitch,
-        defines=defines,
-    )
-    words = np.empty((frame.rows, strips), np.uint16)
-    tile_counts = np.empty((frame.bands, tiles_x), np.uint32)
-    cl.enqueue_copy(device.queue, words, mask)
-    cl.enqueue_copy(device.queue, tile_counts, counts)
-    device.commands_completed()
-    tiles = (-(-frame.height // TILE), -(-frame.width // TILE))
-    return CandidateMask(words, frame.width, frame.height, tile_counts[: tiles[0], : tiles[1]])
+
+    def __init__(
+        self,
+        frame: DeviceFrame,
+        kernel: KernelName,
+        defines: tuple[str, ...],
+        parameters: tuple[float | int, ...],
+    ) -> None:
+        self.frame, self.name = frame, kernel[1]
+        self.found = FoundBuffer(frame)
+        program = frame.device.kernels.program(kernel[0], defines)
+        self.kernel = cl.Kernel(program, kernel[1])
+        arguments = (*parameters, frame.width, frame.height, frame.pitch)
+        self.kernel.set_args(frame.buffer, self.found.buffer, *map(_scalar, arguments))
+
+    @classmethod
+    def density(
+        cls, frame: DeviceFrame, kernel: np.ndarray, a: float, general: bool = False
+    ) -> ThresholdSweep:
+        """Contrast with a checked ``kernel``, then ``C > a * mean|C| + g`` (g per :meth:`run`)."""
+        defines = contrast_defines(kernel, general)
+        return cls(frame, (CONTRAST_FILE, "preproc_candidates"), defines, (float(a), 0.0))
+
+    @classmethod
+    def adaptive(
+        cls, frame: DeviceFrame, block: int, constant: float, invert: bool
+    ) -> ThresholdSweep:
+        """The adaptive threshold with checked parameters."""
+        delta = int(np.floor(constant) if invert else np.ceil(constant))  # as OpenCV rounds it
+        defines = (f"-DADAPTIVE_BLOCK={block}",)
+        return cls(
+            frame, ("preproc/adaptive.cl", "preproc_adaptive"), defines, (delta, int(invert))
+        )
+
+    def run(self, g: float | None = None) -> CandidateMask:
+        """Threshold the frame now in the frame memory and read the candidates back.
+
+        Parameters
+        ----------
+        g : float, optional
+            The density threshold's global constant for this frame (density sweeps only).
+        """
+        device = self.frame.device
+        if g is not None:
+            self.kernel.set_arg(3, np.float32(g))
+        event = cl.enqueue_nd_range_kernel(device.queue, self.kernel, (self.frame.bands,), (1,))
+        device.log_launch(self.name, event)
+        device.hold(self.frame.buffer, self.found.buffer)
+        return self.found.read()
+
+
+def _scalar(value: float | int) -> np.generic:
+    """A kernel's scalar argument: float32 for a Python float, int32 for an int."""
+    return np.float32(value) if isinstance(value, float) else np.int32(value)

@@ -12,19 +12,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pyopencl as cl
 
 from foveacl.errors import InputValueError
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.dma import cut_out
 from foveacl.frontend.frame_input import check_frame
 from foveacl.frontend.frame_memory import CandidateMask, DeviceFrame
-from foveacl.frontend.placement import Placement, place_foveas
-from foveacl.frontend.preproc_kernels import (
-    adaptive_candidates,
-    check_adaptive,
-    check_contrast_kernel,
-    density_candidates,
-)
+from foveacl.frontend.placement import place_foveas
+from foveacl.frontend.preproc_kernels import ThresholdSweep, check_adaptive, check_contrast_kernel
 from foveacl.machine.dimensions import CENTRE_SURROUND
 from foveacl.runtime.batch import GrayBatch
 from foveacl.runtime.device import DeviceContext
@@ -137,6 +133,11 @@ class Preprocessor:
         self.frame = DeviceFrame.allocate(width, height, device)
         self.device = self.frame.device
         self.dma = dma_device or self.device
+        self.sweep = (
+            ThresholdSweep.density(self.frame, self.kernel, self.a)
+            if method == "density"
+            else ThresholdSweep.adaptive(self.frame, block, self.constant, self.invert)
+        )
 
     def run(self, frame: np.ndarray) -> Candidates:
         """Find the candidates of one frame and cut their foveas out on the device.
@@ -146,16 +147,21 @@ class Preprocessor:
         ValueError
             A frame of the wrong size, or one the input rule does not accept.
         """
-        self.frame.upload(check_frame(frame))
+        pixels = check_frame(frame)
+        # a DMA on its own queue may still be reading the previous frame from the frame memory
+        previous = (
+            None if self.dma.queue is self.device.queue else [cl.enqueue_marker(self.dma.queue)]
+        )
+        self.frame.upload(pixels, wait_for=previous)
         g = self.g
-        found = self._threshold(g)
+        found = self.sweep.run(g if self.method == "density" else None)
         placement = place_foveas(found.tile_counts, self.min_count, self.placement_limit)
         chosen = placement.first(self.max_foveas)
         if self.adaptation is not None and self.method == "density":
             self.g = self.adaptation.update(len(placement))
         return Candidates(
             tile_counts=found.tile_counts,
-            positions=_centroids(found, chosen),
+            positions=found.centroids(chosen.foveas),
             foveas=chosen.foveas,
             scores=chosen.scores,
             batch=cut_out(self.frame, chosen, self.dma),
@@ -163,12 +169,6 @@ class Preprocessor:
             locations=len(placement),
             g=g,
         )
-
-    def _threshold(self, g: float) -> CandidateMask:
-        """The candidates of the frame in the frame memory, by the preprocessor's method."""
-        if self.method == "density":
-            return density_candidates(self.frame, self.kernel, self.a, g)
-        return adaptive_candidates(self.frame, self.block, self.constant, self.invert)
 
 
 def _check_settings(
@@ -184,18 +184,3 @@ def _check_settings(
     check_adaptive(block, constant)
     if max_foveas < 0:
         raise InputValueError(f"max_foveas: expected 0 or more, got {max_foveas}")
-
-
-def _centroids(found: CandidateMask, placement: Placement) -> np.ndarray:
-    """The centroid (x, y) of the candidate pixels inside each fovea."""
-    positions = np.zeros((len(placement), 2))
-    for index, (x, y, w, h) in enumerate(placement.foveas):
-        region = found.region(x, y, w, h)
-        columns, rows = region.sum(axis=0), region.sum(axis=1)
-        total = columns.sum()
-        positions[index] = (
-            (x + columns @ np.arange(len(columns)) / total, y + rows @ np.arange(len(rows)) / total)
-            if total
-            else (x + w / 2, y + h / 2)
-        )
-    return positions

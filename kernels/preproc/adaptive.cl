@@ -6,7 +6,8 @@
  *             = pixel <= mean - delta            (polarity 1: THRESH_BINARY_INV, dark objects)
  *   delta     = ceil(C) for polarity 0, floor(C) for polarity 1, as OpenCV rounds it (host)
  * Reference: cv2.adaptiveThreshold(frame, 1, cv2.ADAPTIVE_THRESH_MEAN_C, THRESH_BINARY[_INV],
- * BLOCK, C).  Outputs as preproc/candidates.cl: a bit mask and 32 x 32 tile counts.
+ * BLOCK, C).  Output: the packed candidates of preproc/frame.h (tile counts and moments, then the
+ * bit mask), as preproc_candidates (preproc/contrast.cl).
  * Border: replicate (see preproc/frame.h).  Work-group: (1, 1, 1), one band of 32 rows.
  */
 #include "preproc/frame.h"
@@ -36,10 +37,9 @@ inline int16 adaptive_lanes(__global const uchar *frame, const short16 total, co
 }
 
 FCL_FOVEA_KERNEL void preproc_adaptive(__global const uchar *restrict frame,
-                                       __global ushort *restrict mask,
-                                       __global uint *restrict tile_counts, const int delta,
+                                       __global uint *restrict found, const int delta,
                                        const int polarity, const int width, const int height,
                                        const int pitch) {
-    BAND_THRESHOLD_SWEEP(short16, ADAPTIVE_R, frame, row_taps_u8, block_row_sum,
+    BAND_THRESHOLD_SWEEP(short16, ADAPTIVE_R, frame, block_row_sum,
                          adaptive_lanes(frame, total, delta, polarity, x0, y, width, height, pitch))
 }

@@ -1,28 +1,28 @@
 /*
- * Full-frame preprocessor PE "contrast enhancement": a 7 x 7 zero-sum integer convolution of the
- * uint8 frame (correlation, as cv2.filter2D), into an int16 contrast plane.
- * Reference: cv2.filter2D(frame, cv2.CV_16S, K, borderType=cv2.BORDER_REPLICATE).
- * Border: replicate (see preproc/frame.h).  Work-group: (1, 1, 1), one band of 32 rows.
+ * Full-frame preprocessor PEs "contrast enhancement" and "candidates", over the uint8 frame.
  *
- * The coefficients K (row-major, 49 int16) come from the host, which checks that they sum to zero
- * and that the positive and the negative ones each sum to at most 128, so no partial sum leaves
- * the int16 range.  They are compiled in (-DFCL_CONTRAST_K=k0,k1,...,k48), as an FPGA bitstream has
- * its mask in the logic: zero taps cost nothing and the multiplications fold into shifts.  The
- * default (CENTRE_SURROUND of foveacl/machine/dimensions.py) is a centre-surround mask that answers
- * small dark objects on a brighter surround with a positive response.
+ * preproc_contrast: the 7 x 7 zero-sum contrast mask K (preproc/contrast.h) into an int16 plane.
+ *   Reference: cv2.filter2D(frame, cv2.CV_16S, K, borderType=cv2.BORDER_REPLICATE).
+ * preproc_candidates: contrast, edge density, space-variant threshold and tile statistics fused in
+ *   one sweep; the contrast stays in strip-sized line buffers and never goes to memory.
+ *     density   S(x, y) = sum of |C| over the 7 x 7 window (the local mean of absolute contrast, x 49)
+ *     threshold T(x, y) = a * (S(x, y) / 49) + g   (float32, in this order)
+ *     candidate         = C(x, y) > T(x, y), and (x, y) inside the real frame
+ *   Output: the packed candidates of preproc/frame.h (tile counts and moments, then the bit mask).
+ *   Reference: S = cv2.boxFilter(|C|, -1, (7, 7), normalize=False, borderType=BORDER_REPLICATE)
+ *   of the contrast plane C; NumPy float32 for T and the comparison; tile sums by reshaping.
+ *
+ * The candidates sweep, strip by strip, one strip ahead: the contrast rows y0 - 3 .. y0 + 34 of
+ * strip i + 1 (contrast_strip), then their vertical 7-sums of |C| (running sums, int32 lanes:
+ * |C| <= 32640, S <= 49 x 32640), then for strip i the horizontal 7-sums of those column sums
+ * across strips i - 1, i, i + 1 and the threshold.  The density's border replicates the contrast
+ * plane: its rows are clamped to the frame, and columns past W - 1 take the column sums of W - 1.
+ * A strip row whose contrast is nowhere above floor(g) has no candidate when a >= 0 (see
+ * contrast_bound) and skips the threshold's arithmetic; the result is the same bit for bit.
+ * Fixed trip counts: pitch / 16 strips, each of 44 input rows, 38 contrast rows and 32 outputs.
+ * Border: replicate (see preproc/frame.h).  Work-group: (1, 1, 1), one band of 32 rows.
  */
-#include "preproc/frame.h"
-
-#ifndef FCL_CONTRAST_K
-#error "FCL_CONTRAST_K is not defined: the host compiles the mask in (foveacl.machine.dimensions.contrast_define)"
-#endif
-__constant short k[49] = {FCL_CONTRAST_K};
-
-/* acc += row KROW of the kernel applied to the seven taps */
-#define CONTRAST_ACCUMULATE(ACC, KROW)                                                              \
-    FCL_UNROLL                                                                                      \
-    for (int fcl_dx = 0; fcl_dx < 2 * RADIUS + 1; ++fcl_dx)                                         \
-        ACC += (short16)(k[(KROW) * 7 + fcl_dx]) * taps.d[fcl_dx];
+#include "preproc/contrast.h"
 
 FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
                                        __global short *restrict contrast, const int width,
@@ -30,21 +30,130 @@ FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
     const int y0 = (int)get_group_id(0) * BAND_ROWS;
     FCL_PIPELINE
     for (int x0 = 0; x0 < pitch; x0 += STRIP) {
-        short16 a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0; /* rows r-3 .. r+3 */
+        short16 rows[CONTRAST_ROWS];
+        contrast_strip(frame, x0, y0 - RADIUS, width, height, pitch, rows);
         FCL_PIPELINE
-        for (int r = y0 - RADIUS; r < y0 + BAND_ROWS + RADIUS; ++r) {
-            strip_taps_t taps;
-            row_taps_u8(frame + FCL_CLAMP(r, 0, height - 1) * pitch, x0, width, &taps);
-            CONTRAST_ACCUMULATE(a0, 6)
-            CONTRAST_ACCUMULATE(a1, 5)
-            CONTRAST_ACCUMULATE(a2, 4)
-            CONTRAST_ACCUMULATE(a3, 3)
-            CONTRAST_ACCUMULATE(a4, 2)
-            CONTRAST_ACCUMULATE(a5, 1)
-            CONTRAST_ACCUMULATE(a6, 0)
-            const int y = r - RADIUS; /* a0 is complete */
-            if (y >= y0) *(__global short16 *)(contrast + y * pitch + x0) = a0;
-            WINDOW7_PUSH(a0, a1, a2, a3, a4, a5, a6, 0)
+        for (int j = 0; j < BAND_ROWS; ++j)
+            *(__global short16 *)(contrast + (y0 + j) * pitch + x0) = rows[j + RADIUS];
+    }
+}
+
+/* |c| widened to int32 lanes (exact: c >= -32640) */
+inline int16 abs_wide(const short16 c) {
+    return FCL_CONVERT((c ^ (c >> 15)) - (c >> 15), int16);
+}
+
+/* the row of a band's contrast line buffer (rows y0 - 3 .. y0 + 34) that holds frame row R,
+ * clamped to the frame (the replicate border of the contrast plane) */
+#define CONTRAST_ROW_OF(R, Y0, HEIGHT) (FCL_CLAMP((R), 0, (HEIGHT)-1) - ((Y0)-RADIUS))
+
+/* the vertical 7-sums of |C| for the band's rows, from a strip's contrast line buffer: a running
+ * sum, each row in once and out once */
+inline void density_columns(const short16 *contrast, const int y0, const int height, int16 *sums) {
+    int16 total = 0;
+    FCL_PIPELINE
+    for (int r = y0 - RADIUS; r < y0 + RADIUS; ++r)
+        total += abs_wide(contrast[CONTRAST_ROW_OF(r, y0, height)]);
+    FCL_PIPELINE
+    for (int j = 0; j < BAND_ROWS; ++j) {
+        total += abs_wide(contrast[CONTRAST_ROW_OF(y0 + j + RADIUS, y0, height)]);
+        sums[j] = total;
+        total -= abs_wide(contrast[CONTRAST_ROW_OF(y0 + j - RADIUS, y0, height)]);
+    }
+}
+
+/* TO = FROM, with the lanes in BEYOND replaced by lane LANE of FROM (the replicate border) */
+inline void replicate_lane(const int16 *from, int16 *to, const int lane, const int16 beyond) {
+    FCL_PIPELINE
+    for (int j = 0; j < BAND_ROWS; ++j)
+        to[j] = (from[j] & ~beyond) | (shuffle(from[j], (uint16)(lane)) & beyond);
+}
+
+/* in the column sums of the strip at X0, the lanes past column W - 1 take the sums of W - 1 */
+inline void replicate_last_column(int16 *sums, const int x0, const int width) {
+    if (x0 + STRIP > width)
+        replicate_lane(sums, sums, width - 1 - x0, STRIP_LANES_INT >= (int16)(width - x0));
+}
+
+/* whether any lane of a comparison result (-1 / 0) is set */
+inline bool any_lane(const short16 lanes) {
+    ulong4 v = as_ulong4(lanes);
+    v |= FCL_SHUFFLE2(ulong4, v, v, 2, 3, 0, 1);
+    v |= FCL_SHUFFLE2(ulong4, v, v, 1, 0, 3, 2);
+    return v.s0 != 0;
+}
+
+/*
+ * The lowest contrast that may be a candidate is above BOUND: for a >= 0 the threshold is at least
+ * g (every step of a * (S / 49) + g rounds monotonically, and S >= 0), so C <= floor(g) is never a
+ * candidate; for any other a (or a NaN) no contrast is ruled out.
+ */
+inline short16 contrast_bound(const float a, const float g) {
+    const float below = floor(g);
+    const bool bounded = a >= 0.0f && below >= -32768.0f;
+    return (short16)(bounded ? (short)FCL_MIN(below, 32767.0f) : (short)-32768);
+}
+
+/* the candidates of the band's rows of the strip at X0, from the column sums of it and the strips
+ * beside it, and its contrast line buffer; rows whose contrast is nowhere above BOUND have none */
+inline void threshold_strip(const int16 *left, const int16 *centre, const int16 *right,
+                            const short16 *contrast, const float a, const float g,
+                            const short16 bound, const int x0, const int y0, const int width,
+                            const int height, const int pitch, __global ushort *mask,
+                            tile_stats_t *stats) {
+    FCL_PIPELINE
+    for (int j = 0; j < BAND_ROWS; ++j) {
+        const short16 c = contrast[j + RADIUS];
+        const int word = (y0 + j) * (pitch / STRIP) + x0 / STRIP;
+        if (!any_lane(c > bound)) {
+            mask[word] = 0;
+            continue;
         }
+        strip_taps32_t t;
+        strip_taps32(left[j], centre[j], right[j], &t);
+        const int16 density = t.d[0] + t.d[1] + t.d[2] + t.d[3] + t.d[4] + t.d[5] + t.d[6];
+        const float16 level = a * (FCL_CONVERT(density, float16) / 49.0f) + g;
+        const int16 white = FCL_CONVERT(c, float16) > level;
+        store_candidates(mask, word, j, white & strip_inside(x0, y0 + j, width, height), stats);
+    }
+}
+
+FCL_FOVEA_KERNEL void preproc_candidates(__global const uchar *restrict frame,
+                                         __global uint *restrict found, const float a,
+                                         const float g, const int width, const int height,
+                                         const int pitch) {
+    const int band = (int)get_group_id(0);
+    const int y0 = band * BAND_ROWS;
+    __global uint *tiles = FOUND_TILES(found, band, pitch);
+    __global ushort *mask = FOUND_MASK(found, pitch);
+    short16 contrast[2][CONTRAST_ROWS]; /* strips i and i + 1, by parity */
+    int16 sums[3][BAND_ROWS];           /* column sums of strips i - 1, i, i + 1, modulo 3 */
+    tile_stats_t stats;
+    tile_stats_clear(&stats);
+    uint column_sum = 0;
+    const short16 bound = contrast_bound(a, g);
+    contrast_strip(frame, 0, y0 - RADIUS, width, height, pitch, contrast[0]);
+    density_columns(contrast[0], y0, height, sums[0]);
+    replicate_last_column(sums[0], 0, width);
+    replicate_lane(sums[0], sums[2], 0, (int16)(-1)); /* strip -1: column 0 replicated */
+    FCL_PIPELINE
+    for (int i = 0; i < pitch / STRIP; ++i) {
+        const int x0 = i * STRIP, x1 = x0 + STRIP;
+        int16 *next = sums[(i + 1) % 3];
+        if (x1 < width) {
+            contrast_strip(frame, x1, y0 - RADIUS, width, height, pitch, contrast[(i + 1) % 2]);
+            density_columns(contrast[(i + 1) % 2], y0, height, next);
+            replicate_last_column(next, x1, width);
+        } else {
+            replicate_lane(sums[i % 3], next, STRIP - 1, (int16)(-1)); /* all past column W - 1 */
+        }
+        if (x0 < width) {
+            threshold_strip(sums[(i + 2) % 3], sums[i % 3], next, contrast[i % 2], a, g, bound, x0,
+                            y0, width, height, pitch, mask, &stats);
+        } else {
+            FCL_PIPELINE
+            for (int j = 0; j < BAND_ROWS; ++j) mask[(y0 + j) * (pitch / STRIP) + i] = 0;
+        }
+        flush_tile(tiles, x0, &column_sum, &stats);
     }
 }
