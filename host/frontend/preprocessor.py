@@ -72,6 +72,11 @@ class Candidates:
 class Preprocessor:
     """The full-frame preprocessor and fovea DMA for frames of one size.
 
+    What a frame needs on the device is set up once: the frame memory, the thresholding kernel
+    with its arguments, and its packed output buffer.  A frame then costs one upload, one launch
+    of the fused sweep, one read-back of its candidates (into new host arrays, so earlier results
+    stay as they were), the placement on the host and one DMA launch into a new fovea batch.
+
     Parameters
     ----------
     width, height : int
@@ -157,6 +162,7 @@ class Preprocessor:
         found = self.sweep.run(g if self.method == "density" else None)
         placement = place_foveas(found.tile_counts, self.min_count, self.placement_limit)
         chosen = placement.first(self.max_foveas)
+        batch = cut_out(self.frame, chosen, self.dma)  # the device cuts while the host goes on
         if self.adaptation is not None and self.method == "density":
             self.g = self.adaptation.update(len(placement))
         return Candidates(
@@ -164,7 +170,7 @@ class Preprocessor:
             positions=found.centroids(chosen.foveas),
             foveas=chosen.foveas,
             scores=chosen.scores,
-            batch=cut_out(self.frame, chosen, self.dma),
+            batch=batch,
             found=found,
             locations=len(placement),
             g=g,

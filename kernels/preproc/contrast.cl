@@ -13,9 +13,10 @@
  *   of the contrast plane C; NumPy float32 for T and the comparison; tile sums by reshaping.
  *
  * The candidates sweep, strip by strip, one strip ahead: the contrast rows y0 - 3 .. y0 + 34 of
- * strip i + 1 (contrast_strip), then their vertical 7-sums of |C| (running sums, int32 lanes:
- * |C| <= 32640, S <= 49 x 32640), then for strip i the horizontal 7-sums of those column sums
- * across strips i - 1, i, i + 1 and the threshold.  The density's border replicates the contrast
+ * strip i + 1 (CONTRAST_SWEEP), with their vertical 7-sums of |C| (running sums, int32 lanes:
+ * |C| <= 32640, S <= 49 x 32640; each step adds the int16 difference of the row joining and the
+ * row leaving), then for strip i the horizontal 7-sums of those column sums across strips i - 1,
+ * i, i + 1 and the threshold.  The density's border replicates the contrast
  * plane: its rows are clamped to the frame, and columns past W - 1 take the column sums of W - 1.
  * A strip row whose contrast is nowhere above floor(g) has no candidate when a >= 0 (see
  * contrast_bound) and skips the threshold's arithmetic; the result is the same bit for bit.
@@ -30,17 +31,20 @@ FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
     const int y0 = (int)get_group_id(0) * BAND_ROWS;
     FCL_PIPELINE
     for (int x0 = 0; x0 < pitch; x0 += STRIP) {
-        short16 rows[CONTRAST_ROWS];
-        contrast_strip(frame, x0, y0 - RADIUS, width, height, pitch, rows);
-        FCL_PIPELINE
-        for (int j = 0; j < BAND_ROWS; ++j)
-            *(__global short16 *)(contrast + (y0 + j) * pitch + x0) = rows[j + RADIUS];
+        CONTRAST_SWEEP(clamped_row_taps, frame, x0, y0 - RADIUS, width, height, pitch,
+                       if (j >= RADIUS && j < RADIUS + BAND_ROWS)
+                           *(__global short16 *)(contrast + (y0 - RADIUS + j) * pitch + x0) = c;)
     }
 }
 
-/* |c| widened to int32 lanes (exact: c >= -32640) */
+/* |c|, exact for c >= -32767 (contrast: >= -32640) */
+inline short16 abs_short(const short16 c) {
+    return (c ^ (c >> 15)) - (c >> 15);
+}
+
+/* |c| widened to int32 lanes */
 inline int16 abs_wide(const short16 c) {
-    return FCL_CONVERT((c ^ (c >> 15)) - (c >> 15), int16);
+    return FCL_CONVERT(abs_short(c), int16);
 }
 
 /* the row of a band's contrast line buffer (rows y0 - 3 .. y0 + 34) that holds frame row R,
@@ -73,6 +77,32 @@ inline void replicate_lane(const int16 *from, int16 *to, const int lane, const i
 inline void replicate_last_column(int16 *sums, const int x0, const int width) {
     if (x0 + STRIP > width)
         replicate_lane(sums, sums, width - 1 - x0, STRIP_LANES_INT >= (int16)(width - x0));
+}
+
+/*
+ * The contrast line buffer of the strip at X0 (rows y0 - 3 .. y0 + 34) and its column sums.  For
+ * an interior strip of a band whose window rows all lie inside the frame (all but the frame's
+ * first and last band, and first and last strips) the running sums follow the contrast rows as
+ * they complete; elsewhere they are summed after, over clamped rows.
+ */
+inline void strip_contrast(__global const uchar *frame, const int x0, const int y0,
+                           const int width, const int height, const int pitch, short16 *contrast,
+                           int16 *sums) {
+    if (y0 >= 2 * RADIUS && y0 + BAND_ROWS + 2 * RADIUS <= height && INTERIOR_STRIP(x0, width)) {
+        int16 total = 0;
+        CONTRAST_SWEEP(inner_row_taps, frame, x0, y0 - RADIUS, width, height, pitch,
+                       contrast[j] = c;
+                       /* row j joins, row j - 7 leaves: their difference of |C| fits int16 */
+                       const short16 leaving =
+                           j > 2 * RADIUS ? contrast[j - 2 * RADIUS - 1] : (short16)(0);
+                       total += FCL_CONVERT(abs_short(c) - abs_short(leaving), int16);
+                       if (j >= 2 * RADIUS) sums[j - 2 * RADIUS] = total;)
+    } else {
+        CONTRAST_SWEEP(clamped_row_taps, frame, x0, y0 - RADIUS, width, height, pitch,
+                       contrast[j] = c;)
+        density_columns(contrast, y0, height, sums);
+    }
+    replicate_last_column(sums, x0, width);
 }
 
 /* whether any lane of a comparison result (-1 / 0) is set */
@@ -132,18 +162,14 @@ FCL_FOVEA_KERNEL void preproc_candidates(__global const uchar *restrict frame,
     tile_stats_clear(&stats);
     uint column_sum = 0;
     const short16 bound = contrast_bound(a, g);
-    contrast_strip(frame, 0, y0 - RADIUS, width, height, pitch, contrast[0]);
-    density_columns(contrast[0], y0, height, sums[0]);
-    replicate_last_column(sums[0], 0, width);
+    strip_contrast(frame, 0, y0, width, height, pitch, contrast[0], sums[0]);
     replicate_lane(sums[0], sums[2], 0, (int16)(-1)); /* strip -1: column 0 replicated */
     FCL_PIPELINE
     for (int i = 0; i < pitch / STRIP; ++i) {
         const int x0 = i * STRIP, x1 = x0 + STRIP;
         int16 *next = sums[(i + 1) % 3];
         if (x1 < width) {
-            contrast_strip(frame, x1, y0 - RADIUS, width, height, pitch, contrast[(i + 1) % 2]);
-            density_columns(contrast[(i + 1) % 2], y0, height, next);
-            replicate_last_column(next, x1, width);
+            strip_contrast(frame, x1, y0, width, height, pitch, contrast[(i + 1) % 2], next);
         } else {
             replicate_lane(sums[i % 3], next, STRIP - 1, (int16)(-1)); /* all past column W - 1 */
         }

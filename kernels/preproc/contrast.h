@@ -46,15 +46,35 @@ inline uchar16 strip_bytes(__global const uchar *row, const int x0, const int wi
     return (v & ~beyond) | ((uchar16)(row[width - 1]) & beyond);
 }
 
-/* the seven taps (dx = -3 .. 3) of the strip at X0 of a uint8 row, widened to ushort16: byte
- * shuffles (one byte-align each on a SIMD CPU, wiring on an FPGA), then one widening each.
- * INTERIOR: the strips X0 - 16 .. X0 + 31 lie inside the frame, so no border applies. */
-inline void byte_taps(__global const uchar *row, const int x0, const int width, const bool interior,
-                      ushort16 *d) {
-    __global const uchar16 *strips = (__global const uchar16 *)(row + x0);
-    const uchar16 left = interior ? strips[-1] : strip_bytes(row, x0 - STRIP, width);
-    const uchar16 centre = interior ? strips[0] : strip_bytes(row, x0, width);
-    const uchar16 right = interior ? strips[1] : strip_bytes(row, x0 + STRIP, width);
+/* 16 bytes from any address (a load that may straddle strips) */
+typedef uchar16 __attribute__((aligned(1))) bytes16_unaligned_t;
+
+/*
+ * The seven taps (dx = -3 .. 3) of the strip at X0 of a uint8 row, widened to ushort16.  INTERIOR:
+ * the columns X0 - 3 .. X0 + 18 lie inside the frame, so each tap is one unaligned load (and its
+ * widening: one instruction on a SIMD CPU).  Otherwise the strips X0 - 16, X0 and X0 + 16 are read
+ * with the replicate border, and the taps shuffled out of them (one byte-align each).
+ */
+#define UNALIGNED_TAP(ROW, X)                                                                       \
+    FCL_CONVERT(*(__global const bytes16_unaligned_t *)((ROW) + (X)), ushort16)
+
+/* always inlined: called once per input row, an out-of-line call would pass the taps in memory */
+__attribute__((always_inline)) inline void byte_taps(__global const uchar *row, const int x0,
+                                                     const int width, const bool interior,
+                                                     ushort16 *d) {
+    if (interior) {
+        d[0] = UNALIGNED_TAP(row, x0 - 3);
+        d[1] = UNALIGNED_TAP(row, x0 - 2);
+        d[2] = UNALIGNED_TAP(row, x0 - 1);
+        d[3] = UNALIGNED_TAP(row, x0);
+        d[4] = UNALIGNED_TAP(row, x0 + 1);
+        d[5] = UNALIGNED_TAP(row, x0 + 2);
+        d[6] = UNALIGNED_TAP(row, x0 + 3);
+        return;
+    }
+    const uchar16 left = strip_bytes(row, x0 - STRIP, width);
+    const uchar16 centre = strip_bytes(row, x0, width);
+    const uchar16 right = strip_bytes(row, x0 + STRIP, width);
     d[0] = FCL_CONVERT(FCL_SHUFFLE2(uchar16, left, centre, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22,
                                     23, 24, 25, 26, 27, 28),
                        ushort16);
@@ -119,24 +139,51 @@ inline void byte_taps(__global const uchar *row, const int x0, const int width, 
     }
 #endif
 
-/*
- * Contrast rows FIRST .. FIRST + CONTRAST_ROWS - 1 of the strip at X0 into OUT, from the input rows
- * FIRST - 3 .. FIRST + CONTRAST_ROWS + 2, each clamped to the frame (replicate).  Rows outside
- * the frame are computed as if it went on; the density only reads rows inside it.
- */
-inline void contrast_strip(__global const uchar *frame, const int x0, const int first,
-                           const int width, const int height, const int pitch, short16 *out) {
-    ushort16 a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0; /* rows r-3 .. r+3 */
-    const bool interior = x0 >= STRIP && x0 + 2 * STRIP <= width;
-    FCL_PIPELINE
-    for (int r = first - RADIUS; r < first + CONTRAST_ROWS + RADIUS; ++r) {
-        ushort16 d[2 * RADIUS + 1];
-        byte_taps(frame + FCL_CLAMP(r, 0, height - 1) * pitch, x0, width, interior, d);
-        CONTRAST_ROW(d, a0, a1, a2, a3, a4, a5, a6)
-        const int j = r - RADIUS - first; /* a0 is complete: row first + j */
-        if (j >= 0) out[j] = as_short16(a0);
-        WINDOW7_PUSH(a0, a1, a2, a3, a4, a5, a6, (ushort16)(0))
-    }
+/* a strip whose taps lie inside the frame's columns: X0 - 3 .. X0 + 18 */
+#define INTERIOR_STRIP(X0, WIDTH) ((X0) >= STRIP && (X0) + STRIP + RADIUS <= (WIDTH))
+
+/* the taps of row R of the strip at X0, any strip and any row (clamped to the frame) */
+__attribute__((always_inline)) inline void clamped_row_taps(__global const uchar *frame,
+                                                            const int x0, const int width,
+                                                            const int height, const int pitch,
+                                                            const int r, ushort16 *d) {
+    byte_taps(frame + FCL_CLAMP(r, 0, height - 1) * pitch, x0, width, INTERIOR_STRIP(x0, width), d);
 }
+
+/* the taps of row R of an interior strip (INTERIOR_STRIP), R inside the frame: seven loads */
+__attribute__((always_inline)) inline void inner_row_taps(__global const uchar *frame,
+                                                          const int x0, const int width,
+                                                          const int height, const int pitch,
+                                                          const int r, ushort16 *d) {
+    byte_taps(frame + r * pitch, x0, width, true, d);
+}
+
+/*
+ * The contrast rows FIRST .. FIRST + CONTRAST_ROWS - 1 of the strip at X0, from the input rows
+ * FIRST - 3 .. FIRST + CONTRAST_ROWS + 2, whose taps ROW_TAPS (clamped_row_taps, or
+ * inner_row_taps where they allow) reads; rows outside the frame are computed as if it went on.
+ * A statement: as each row completes, ROW_DONE runs with j, the row's index from FIRST, and c, its
+ * short16 contrast.  Two loops of fixed trip counts: the first 6 input rows fill the window.
+ */
+#define CONTRAST_SWEEP(ROW_TAPS, FRAME, X0, FIRST, WIDTH, HEIGHT, PITCH, ROW_DONE)                  \
+    {                                                                                               \
+        ushort16 a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0; /* rows r-3 .. r+3 */      \
+        FCL_PIPELINE                                                                                \
+        for (int r = (FIRST)-RADIUS; r < (FIRST) + RADIUS; ++r) {                                   \
+            ushort16 d[2 * RADIUS + 1];                                                             \
+            ROW_TAPS((FRAME), (X0), (WIDTH), (HEIGHT), (PITCH), r, d);                              \
+            CONTRAST_ROW(d, a0, a1, a2, a3, a4, a5, a6)                                             \
+            WINDOW7_PUSH(a0, a1, a2, a3, a4, a5, a6, (ushort16)(0))                                 \
+        }                                                                                           \
+        FCL_PIPELINE                                                                                \
+        for (int j = 0; j < CONTRAST_ROWS; ++j) {                                                   \
+            ushort16 d[2 * RADIUS + 1];                                                             \
+            ROW_TAPS((FRAME), (X0), (WIDTH), (HEIGHT), (PITCH), (FIRST) + RADIUS + j, d);           \
+            CONTRAST_ROW(d, a0, a1, a2, a3, a4, a5, a6)                                             \
+            const short16 c = as_short16(a0); /* a0 is complete: row FIRST + j */                   \
+            ROW_DONE                                                                                \
+            WINDOW7_PUSH(a0, a1, a2, a3, a4, a5, a6, (ushort16)(0))                                 \
+        }                                                                                           \
+    }
 
 #endif /* FOVEACL_PREPROC_CONTRAST_H */
