@@ -322,7 +322,7 @@ from validation.test_preprocess import (ALMOST_RING_MASKS, RING_MASKS, _extreme_
 from foveacl.frontend import preproc_kernels as preprocess
 rng = np.random.default_rng(3)
 wrong = []
-for size in [(45, 70), (3, 17)]:
+for size in [(45, 70), (3, 17), (100, 70)]:  # the last with interior bands and strips
     frame = _extreme_frame(rng, size)
     for name in ["wide", "one tap off the ring"]:
         kernel = {**RING_MASKS, **ALMOST_RING_MASKS}[name]
