@@ -80,6 +80,20 @@ inline void replicate_last_column(int16 *sums, const int x0, const int width) {
 }
 
 /*
+ * One step of the running column sums, LOW and HIGH (int8: lanes 0..7 and 8..15), by CHANGE, the
+ * int16 difference of |C| of the row joining and the row leaving.  Kept in 256-bit halves: on
+ * SIMD CPUs whose 512-bit operations take over a vector port, the whole sweep would run on fewer.
+ */
+#define RUNNING_SUMS_STEP(LOW, HIGH, CHANGE)                                                        \
+    {                                                                                               \
+        const short16 fcl_change = (CHANGE);                                                        \
+        LOW += FCL_CONVERT(FCL_SHUFFLE2(ushort8, fcl_change, fcl_change, 0, 1, 2, 3, 4, 5, 6, 7),   \
+                           int8);                                                                   \
+        HIGH += FCL_CONVERT(                                                                        \
+            FCL_SHUFFLE2(ushort8, fcl_change, fcl_change, 8, 9, 10, 11, 12, 13, 14, 15), int8);     \
+    }
+
+/*
  * The contrast line buffer of the strip at X0 (rows y0 - 3 .. y0 + 34) and its column sums.  For
  * an interior strip of a band whose window rows all lie inside the frame (all but the frame's
  * first and last band, and first and last strips) the running sums follow the contrast rows as
@@ -89,14 +103,17 @@ inline void strip_contrast(__global const uchar *frame, const int x0, const int 
                            const int width, const int height, const int pitch, short16 *contrast,
                            int16 *sums) {
     if (y0 >= 2 * RADIUS && y0 + BAND_ROWS + 2 * RADIUS <= height && INTERIOR_STRIP(x0, width)) {
-        int16 total = 0;
+        int8 low = 0, high = 0; /* the running sums of lanes 0..7 and 8..15 */
         CONTRAST_SWEEP(inner_row_taps, frame, x0, y0 - RADIUS, width, height, pitch,
                        contrast[j] = c;
-                       /* row j joins, row j - 7 leaves: their difference of |C| fits int16 */
                        const short16 leaving =
                            j > 2 * RADIUS ? contrast[j - 2 * RADIUS - 1] : (short16)(0);
-                       total += FCL_CONVERT(abs_short(c) - abs_short(leaving), int16);
-                       if (j >= 2 * RADIUS) sums[j - 2 * RADIUS] = total;)
+                       RUNNING_SUMS_STEP(low, high, abs_short(c) - abs_short(leaving));
+                       if (j >= 2 * RADIUS) {
+                           __private int8 *halves = (__private int8 *)&sums[j - 2 * RADIUS];
+                           halves[0] = low;
+                           halves[1] = high;
+                       })
     } else {
         CONTRAST_SWEEP(clamped_row_taps, frame, x0, y0 - RADIUS, width, height, pitch,
                        contrast[j] = c;)
