@@ -95,9 +95,10 @@ inline void replicate_last_column(int16 *sums, const int x0, const int width) {
 
 /*
  * The contrast line buffer of the strip at X0 (rows y0 - 3 .. y0 + 34) and its column sums.  For
- * an interior strip of a band whose window rows all lie inside the frame (all but the frame's
- * first and last band, and first and last strips) the running sums follow the contrast rows as
- * they complete; elsewhere they are summed after, over clamped rows.
+ * an interior strip of a band whose input rows y0 - 6 .. y0 + 37 all lie inside the frame (all
+ * but the bands and strips at the frame's edges) the running sums follow the contrast rows as
+ * they complete, and each pair of 256-bit halves is stored as the int16 row of sums it is;
+ * elsewhere the sums are formed after, over clamped rows.
  */
 inline void strip_contrast(__global const uchar *frame, const int x0, const int y0,
                            const int width, const int height, const int pitch, short16 *contrast,
