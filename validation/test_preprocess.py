@@ -348,3 +348,25 @@ def test_both_contrast_paths_are_clean_under_oclgrind(tmp_path):
     assert "wrong: none" in done.stdout, done.stdout
     problems = [line for line in log.splitlines() if PROBLEMS.search(line)]
     assert not problems, "\n".join(problems[:20])
+
+
+def test_frames_in_a_row_with_the_dma_on_its_own_queue(rng, device):
+    """The next frame's upload waits for the DMA queue, which may still read the frame memory: each
+    frame's foveas, read after the frames behind it have gone up, are still its own."""
+    from foveacl.frontend.preprocessor import Preprocessor
+
+    preprocessor = Preprocessor(
+        150,
+        90,
+        g=0.0,
+        a=0.0,
+        adapt=False,
+        device=device.with_queue(),
+        dma_device=device.with_queue(),
+    )
+    frames = [rng.integers(0, 256, (90, 150), dtype=np.uint8) for _ in range(4)]
+    found = [preprocessor.run(frame) for frame in frames]
+    for frame, candidates in zip(frames, found, strict=True):
+        padded = cv2.copyMakeBorder(frame, 0, 128, 0, 128, cv2.BORDER_REPLICATE).astype(np.float32)
+        for fovea, (x, y, w, h) in zip(candidates.batch.to_numpy(), candidates.foveas, strict=True):
+            np.testing.assert_array_equal(fovea, padded[y : y + h, x : x + w])
