@@ -31,11 +31,11 @@ TILE_WORDS = 4
 class DeviceFrame:
     """A frame on the device: uint8, ``pitch`` bytes a row, ``rows`` rows (both multiples of 32).
 
-    The buffer is zeroed when it is allocated, and a frame goes up in one copy: its rows are
-    mapped (clEnqueueMapBuffer, to write: on a CPU device the buffer itself, on others one
-    transfer when they are unmapped) and the frame is written into them with zeros in the padding
-    columns; the padding rows keep their zeros.  So no read of the padding is ever uninitialised
-    (Oclgrind checks; it does not follow a rectangular write, clEnqueueWriteBufferRect).
+    The buffer is zeroed when it is allocated, and a frame goes up in one copy straight from the
+    caller's array, a rectangular write (clEnqueueWriteBufferRect) that the host need not wait
+    for; the padding keeps its zeros, so no read of it is ever uninitialised.  Oclgrind, which
+    checks that, does not follow a rectangular write: on it the frame's rows are mapped and
+    written instead (with zeros in the padding columns), the same single copy, waited for.
     """
 
     device: DeviceContext
@@ -64,20 +64,40 @@ class DeviceFrame:
         target.upload(pixels)
         return target
 
-    def upload(self, frame: np.ndarray, wait_for: list[cl.Event] | None = None) -> None:
+    def upload(
+        self, frame: np.ndarray, wait_for: list[cl.Event] | None = None, wait: bool = True
+    ) -> None:
         """Copy a checked (H, W) C-contiguous uint8 frame of this size into the buffer.
 
         Parameters
         ----------
         frame : numpy.ndarray
-            The frame; the copy is complete when this returns.
+            The frame.
         wait_for : list of pyopencl.Event, optional
             Commands on other queues that must finish reading the previous frame first (the DMA).
+        wait : bool
+            Return once the copy is complete.  Without, the copy is complete once a later blocking
+            command of this queue returns (a read-back), and ``frame`` must not change until then.
         """
         if frame.shape != (self.height, self.width):
             raise InputValueError(
                 f"frame: expected {self.height} x {self.width} pixels, got {frame.shape}"
             )
+        if _follows_rectangular_writes(self.device):
+            cl.enqueue_copy(
+                self.device.queue,
+                self.buffer,
+                frame,
+                buffer_origin=(0, 0),
+                host_origin=(0, 0),
+                region=(self.width, self.height),
+                buffer_pitches=(self.pitch,),
+                host_pitches=(self.width,),
+                wait_for=wait_for,
+                is_blocking=wait,
+            )
+            self.device.hold(frame)
+            return
         mapped, _event = cl.enqueue_map_buffer(
             self.device.queue,
             self.buffer,
@@ -95,6 +115,11 @@ class DeviceFrame:
     def bands(self) -> int:
         """Bands of 32 rows (rows of tiles): the work-groups of a preprocessor kernel."""
         return self.rows // TILE
+
+
+def _follows_rectangular_writes(device: DeviceContext) -> bool:
+    """Whether the device's memory checker sees what a rectangular write wrote (not Oclgrind's)."""
+    return "oclgrind" not in device.device.platform.name.lower()
 
 
 @dataclass

@@ -157,7 +157,7 @@ class Preprocessor:
         previous = (
             None if self.dma.queue is self.device.queue else [cl.enqueue_marker(self.dma.queue)]
         )
-        self.frame.upload(pixels, wait_for=previous)
+        self.frame.upload(pixels, wait_for=previous, wait=False)  # the sweep's read-back waits
         g = self.g
         found = self.sweep.run(g if self.method == "density" else None)
         placement = place_foveas(found.tile_counts, self.min_count, self.placement_limit)
