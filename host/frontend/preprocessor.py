@@ -13,19 +13,15 @@ from dataclasses import dataclass
 from numbers import Integral
 
 import numpy as np
+import pyopencl as cl
 
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.adaptation import GlobalAdaptation
 from foveacl.frontend.dma import cut_out
 from foveacl.frontend.frame_input import check_frame
 from foveacl.frontend.frame_memory import CandidateMask, DeviceFrame
-from foveacl.frontend.placement import Placement, place_foveas
-from foveacl.frontend.preproc_kernels import (
-    adaptive_candidates,
-    check_adaptive,
-    check_contrast_kernel,
-    density_candidates,
-)
+from foveacl.frontend.placement import place_foveas
+from foveacl.frontend.preproc_kernels import ThresholdSweep, check_adaptive, check_contrast_kernel
 from foveacl.machine.dimensions import CENTRE_SURROUND
 from foveacl.runtime.batch import GrayBatch
 from foveacl.runtime.checks import finite_scalar, whole_number
@@ -77,6 +73,11 @@ class Candidates:
 
 class Preprocessor:
     """The full-frame preprocessor and fovea DMA for frames of one size.
+
+    What a frame needs on the device is set up once: the frame memory, the thresholding kernel
+    with its arguments, and its packed output buffer.  A frame then costs one upload, one launch
+    of the fused sweep, one read-back of its candidates (into new host arrays, so earlier results
+    stay as they were), the placement on the host and one DMA launch into a new fovea batch.
 
     Parameters
     ----------
@@ -143,6 +144,11 @@ class Preprocessor:
         self.frame = DeviceFrame.allocate(width, height, device)
         self.device = self.frame.device
         self.dma = dma_device or self.device
+        self.sweep = (
+            ThresholdSweep.density(self.frame, self.kernel, self.a)
+            if method == "density"
+            else ThresholdSweep.adaptive(self.frame, block, self.constant, self.invert)
+        )
 
     def run(self, frame: np.ndarray) -> Candidates:
         """Find the candidates of one frame and cut their foveas out on the device.
@@ -152,29 +158,29 @@ class Preprocessor:
         ValueError
             A frame of the wrong size, or one the input rule does not accept.
         """
-        self.frame.upload(check_frame(frame))
+        pixels = check_frame(frame)
+        # a DMA on its own queue may still be reading the previous frame from the frame memory
+        previous = (
+            None if self.dma.queue is self.device.queue else [cl.enqueue_marker(self.dma.queue)]
+        )
+        self.frame.upload(pixels, wait_for=previous, wait=False)  # the sweep's read-back waits
         g = self.g
-        found = self._threshold(g)
+        found = self.sweep.run(g if self.method == "density" else None)
         placement = place_foveas(found.tile_counts, self.min_count, self.placement_limit)
         chosen = placement.first(self.max_foveas)
+        batch = cut_out(self.frame, chosen, self.dma)  # the device cuts while the host goes on
         if self.adaptation is not None and self.method == "density":
             self.g = self.adaptation.update(len(placement))
         return Candidates(
             tile_counts=found.tile_counts,
-            positions=_centroids(found, chosen),
+            positions=found.centroids(chosen.foveas),
             foveas=chosen.foveas,
             scores=chosen.scores,
-            batch=cut_out(self.frame, chosen, self.dma),
+            batch=batch,
             found=found,
             locations=len(placement),
             g=g,
         )
-
-    def _threshold(self, g: float) -> CandidateMask:
-        """The candidates of the frame in the frame memory, by the preprocessor's method."""
-        if self.method == "density":
-            return density_candidates(self.frame, self.kernel, self.a, g)
-        return adaptive_candidates(self.frame, self.block, self.constant, self.invert)
 
 
 def _check_settings(
@@ -219,18 +225,3 @@ def _check_band(band: object) -> tuple[int, int]:
     if low > high:
         raise InputValueError(f"band: expected low <= high, got ({low}, {high})")
     return low, high
-
-
-def _centroids(found: CandidateMask, placement: Placement) -> np.ndarray:
-    """The centroid (x, y) of the candidate pixels inside each fovea."""
-    positions = np.zeros((len(placement), 2))
-    for index, (x, y, w, h) in enumerate(placement.foveas):
-        region = found.region(x, y, w, h)
-        columns, rows = region.sum(axis=0), region.sum(axis=1)
-        total = columns.sum()
-        positions[index] = (
-            (x + columns @ np.arange(len(columns)) / total, y + rows @ np.arange(len(rows)) / total)
-            if total
-            else (x + w / 2, y + h / 2)
-        )
-    return positions
