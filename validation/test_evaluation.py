@@ -399,3 +399,30 @@ def test_a_detector_needs_the_flights_images(tmp_path):
     write_aot(tmp_path)
     with pytest.raises(ValueError, match=r"flight f1 has no images to detect on"):
         evaluate(tmp_path, detector="cmo", workers=1)
+
+
+def test_a_report_on_a_distractor_is_no_false_alarm(tmp_path):
+    """gt.txt's consider 0 (a distractor: a far aircraft, a bird) is not counted either way."""
+    folder = write_sequence(tmp_path / "seq", intruder())
+    bird = [f"{k},2,40,10,2,2,0,3,1" for k in range(5, 15)]
+    with open(folder / "gt" / "gt.txt", "a") as gt_file:
+        gt_file.write("\n".join(bird) + "\n")
+    gt = load_sequence(folder)
+    assert gt.objects == ("1",) and len(gt.ignored) == 10
+    on_bird = np.array([[k, 4, 40, 10, 2, 2, 1, -1, -1, -1] for k in range(5, 15)], float)
+    stray = np.array([[16, 5, 55, 40, 3, 3, 1, -1, -1, -1]], float)
+    result = evaluate_sequence(gt, np.vstack([as_rows(intruder()), on_bird, stray]))
+    assert result.false_alarms == 1 and result.false_tracks == 1  # the stray only
+    assert result.encounters[0].first_frame == 3
+
+
+def test_an_empty_sky_reads_with_null_ranges(tmp_path):
+    folder = write_sequence(tmp_path / "empty", [])
+    meta = json.loads((folder / "meta.json").read_text())
+    for entry in meta["frames"]:
+        entry["range"] = entry["time_to_collision"] = None
+    (folder / "meta.json").write_text(json.dumps(meta))
+    gt = load_sequence(folder)
+    assert len(gt.boxes) == 0 and np.isnan(gt.range).all()
+    result = evaluate_sequence(gt, np.array([[3, 1, 5, 5, 3, 3, 1, -1, -1, -1]], float))
+    assert result.false_tracks == 1 and result.encounters == ()

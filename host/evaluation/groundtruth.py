@@ -20,6 +20,7 @@ or the file and the entry (a JSON field).
 from __future__ import annotations
 
 import itertools
+import math
 from pathlib import Path
 
 import numpy as np
@@ -110,8 +111,8 @@ def load_sequence(folder: str | Path) -> GroundTruth:
         fps = float(meta["fps"])
         width, height = int(meta["camera"]["width"]), int(meta["camera"]["height"])
         entries = meta["frames"]
-        ranges = np.array([float(entry["range"]) for entry in entries])
-        ttcs = np.array([float(entry["time_to_collision"]) for entry in entries])
+        ranges = np.array([_number(entry["range"]) for entry in entries])
+        ttcs = np.array([_number(entry["time_to_collision"]) for entry in entries])
     except (KeyError, TypeError, ValueError) as error:
         raise InputValueError(
             f"{meta_path}: expected fps, camera {{width, height}} and frames with range and "
@@ -119,7 +120,7 @@ def load_sequence(folder: str | Path) -> GroundTruth:
         ) from None
     if not entries or fps <= 0 or width < 1 or height < 1:
         raise InputValueError(f"{meta_path}: expected frames, a positive fps and a camera size")
-    boxes = _read_gt_txt(gt_path, len(entries))
+    boxes, ignored = _read_gt_txt(gt_path, len(entries))
     files = _image_files(folder / "img")
     if len(files) != len(entries):
         raise InputValueError(
@@ -134,14 +135,22 @@ def load_sequence(folder: str | Path) -> GroundTruth:
         folder.name, gt_path, len(entries), fps, width, height, boxes,
         tuple(str(object_id) for object_id in ids), ranges[index], ttcs[index],
         folder / "img", tuple(files), np.arange(1, len(entries) + 1),
-        np.full(len(boxes), np.nan), tuple(path.name for path in files),
+        np.full(len(boxes), np.nan), tuple(path.name for path in files), ignored,
     )  # fmt: skip
 
 
-def _read_gt_txt(path: Path, frames: int) -> np.ndarray:
-    """MOTChallenge ground truth rows as ``frame, id, x, y, w, h``."""
-    rows = read_mot_rows(path, frames, 6, "object")
-    return np.array(rows, dtype=np.float64).reshape(-1, 6)
+def _number(value: object) -> float:
+    """A number of meta.json: ``null`` (an empty sky's range, say) is NaN."""
+    return math.nan if value is None else float(value)
+
+
+def _read_gt_txt(path: Path, frames: int) -> tuple[np.ndarray, np.ndarray]:
+    """MOTChallenge ground truth: the rows to count as ``frame, id, x, y, w, h``, and those not to
+    (``consider`` 0, the seventh column) as ``frame, x, y, w, h``."""
+    rows = [row + [1.0] * (7 - len(row)) for row in read_mot_rows(path, frames, 7, "object", optional="")]
+    table = np.array(rows, dtype=np.float64).reshape(-1, 7)
+    considered = table[:, 6] != 0
+    return table[considered, :6], table[~considered][:, [0, 2, 3, 4, 5]]
 
 
 def _image_files(folder: Path) -> list[Path]:

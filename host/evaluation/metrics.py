@@ -13,6 +13,9 @@ pairs (``MATCH`` and ``SWITCH``) and unpaired reports (``FP``) are what everythi
   (1: the first paired frame), and the object's range and time to collision there;
 - **false alarms**: reports paired with no object, per frame and per hour of the sequence;
 - **false tracks**: track ids never paired with any object.
+
+Objects not to be counted (ground truth's ``consider`` 0: distractors) take no part: a report on
+one of them and on no counted object is left out before anything is counted.
 """
 
 from __future__ import annotations
@@ -109,6 +112,7 @@ def evaluate_sequence(
     rows = np.asarray(rows, dtype=np.float64).reshape(-1, COLUMNS)
     aot = aot_counts(gt, rows, rule.aot)
     gt = gt.labelled()
+    rows = _without_ignored(gt, rows)
     accumulator = mm.MOTAccumulator(auto_id=False)
     for frame, (truth, reports) in enumerate(
         zip(_by_frame(gt.boxes, gt.frames), _by_frame(rows, gt.frames), strict=True), start=1
@@ -141,6 +145,24 @@ def evaluate_sequence(
         {edge: (hits, total) for edge, (hits, total) in sorted(bins.items())},
         _encounters(gt, paired, rule.confirm_frames), aot,
     )  # fmt: skip
+
+
+def _without_ignored(gt: GroundTruth, rows: np.ndarray) -> np.ndarray:
+    """The result rows less those on an object not to be counted (a distractor) and on none that
+    is: such a report is neither a detection nor a false alarm."""
+    if not len(gt.ignored) or not len(rows):
+        return rows
+    keep = np.ones(len(rows), bool)
+    for frame in np.unique(gt.ignored[:, 0]):
+        mine = np.flatnonzero(rows[:, 0] == frame)
+        if not len(mine):
+            continue
+        on_ignored = grown_iou(gt.ignored[gt.ignored[:, 0] == frame, 1:5], rows[mine, 2:6])
+        on_counted = grown_iou(gt.boxes[gt.boxes[:, 0] == frame, 2:6], rows[mine, 2:6])
+        keep[mine] = ~(
+            (on_ignored >= MATCH_IOU).any(axis=0) & ~(on_counted >= MATCH_IOU).any(axis=0)
+        )
+    return rows[keep]
 
 
 def _encounters(gt: GroundTruth, paired: dict[int, int], confirm: int) -> tuple[Encounter, ...]:

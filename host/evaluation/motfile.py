@@ -8,7 +8,9 @@ from pathlib import Path
 from foveacl.errors import InputValueError
 
 
-def read_mot_rows(path: Path, frames: int, columns: int, what: str) -> list[list[float]]:
+def read_mot_rows(
+    path: Path, frames: int, columns: int, what: str, optional: str = "[,conf]"
+) -> list[list[float]]:
     """The rows of a MOTChallenge file: ``frame, id, x, y, w, h`` and up to ``columns`` numbers.
 
     Parameters
@@ -20,6 +22,8 @@ def read_mot_rows(path: Path, frames: int, columns: int, what: str) -> list[list
         Numbers read from each line (at least the six of the box).
     what : str
         What an id names, for the messages: ``"object"`` or ``"track"``.
+    optional : str
+        How the messages name the columns after the box.
 
     Raises
     ------
@@ -41,7 +45,7 @@ def read_mot_rows(path: Path, frames: int, columns: int, what: str) -> list[list
         except ValueError:
             values = []
         if len(values) < 6 or not all(math.isfinite(v) for v in values):
-            expected = "frame,id,x,y,w,h" + ("[,conf]" if columns > 6 else "")
+            expected = "frame,id,x,y,w,h" + (optional if columns > 6 else "")
             raise InputValueError(f"{path}:{number}: expected {expected} numbers, got {line!r}")
         frame, identity = values[0], values[1]
         if frame != int(frame) or identity != int(identity):

@@ -62,6 +62,10 @@ class GroundTruth:
         NaN where not labelled (always for our folders).
     image_names : tuple of str
         Per frame its image name (AOT's ``img_name``; our folders: the file names).
+    ignored : numpy.ndarray
+        ``(K, 5)`` float64 rows ``frame, x, y, w, h`` of objects not to be counted (MOTChallenge's
+        ``consider`` 0: the simulator's distractors, a far crossing aircraft or a bird).  A report
+        on one is neither a detection of the intruder nor a false alarm: it is left out.
     """
 
     name: str
@@ -79,6 +83,7 @@ class GroundTruth:
     frame_numbers: np.ndarray
     horizon: np.ndarray
     image_names: tuple[str, ...]
+    ignored: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 5)))
 
     @property
     def hours(self) -> float:
@@ -105,6 +110,8 @@ class GroundTruth:
             return self
         kept = np.array([path is not None for path in self.image_files])
         renumbered = np.cumsum(kept)
+        ignored = self.ignored[kept[self.ignored[:, 0].astype(int) - 1]].copy()
+        ignored[:, 0] = renumbered[ignored[:, 0].astype(int) - 1]
         frame_index = self.boxes[:, 0].astype(int) - 1
         truth = self._with_boxes(kept[frame_index])
         boxes = truth.boxes.copy()
@@ -114,6 +121,7 @@ class GroundTruth:
             image_files=tuple(p for p in self.image_files if p is not None),
             frame_numbers=self.frame_numbers[kept],
             image_names=tuple(n for n, k in zip(self.image_names, kept, strict=True) if k),
+            ignored=ignored,
         )  # fmt: skip
 
 
