@@ -147,7 +147,10 @@ def _number(value: object) -> float:
 def _read_gt_txt(path: Path, frames: int) -> tuple[np.ndarray, np.ndarray]:
     """MOTChallenge ground truth: the rows to count as ``frame, id, x, y, w, h``, and those not to
     (``consider`` 0, the seventh column) as ``frame, x, y, w, h``."""
-    rows = [row + [1.0] * (7 - len(row)) for row in read_mot_rows(path, frames, 7, "object", optional="")]
+    rows = [
+        row + [1.0] * (7 - len(row))
+        for row in read_mot_rows(path, frames, 7, "object", optional="")
+    ]
     table = np.array(rows, dtype=np.float64).reshape(-1, 7)
     considered = table[:, 6] != 0
     return table[considered, :6], table[~considered][:, [0, 2, 3, 4, 5]]
