@@ -12,11 +12,11 @@ import sys
 import numpy as np
 
 from foveacl import BinaryBatch, GrayBatch, binary, default_device, gray
-from foveacl.detect.background_motion import motion_probe
 from foveacl.detect.cloud_edge import ring_probe
-from foveacl.detect.motion import background_motion
 from foveacl.frontend import preproc_kernels
 from foveacl.frontend.frame_memory import DeviceFrame
+from foveacl.frontend.motion_probe import motion_probe
+from foveacl.frontend.motion_rule import background_motion
 from foveacl.frontend.placement import place_foveas
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import assemble

@@ -7,11 +7,11 @@ import cv2
 import numpy as np
 import pytest
 
-from foveacl.detect.background_motion import motion_probe
 from foveacl.detect.detection import BackgroundMotion, Detection
-from foveacl.detect.motion import background_motion
 from foveacl.frontend.frame_history import FrameHistory
 from foveacl.frontend.frame_memory import DeviceFrame
+from foveacl.frontend.motion_probe import motion_probe
+from foveacl.frontend.motion_rule import background_motion
 from foveacl.frontend.rig import CameraRig
 from foveacl.track.params import TrackerParams
 from foveacl.track.tracker import Tracker
@@ -30,7 +30,8 @@ def _shifted(field: np.ndarray, dx: float, dy: float) -> np.ndarray:
 
 
 @pytest.mark.parametrize("shape", [(120, 160), (37, 45), (300, 7)])
-def test_the_kernel_equals_its_numpy_rule_bit_for_bit(shape, rng):
+@pytest.mark.parametrize("prior", [(0, 0), (7, -3), (-40, 2)])
+def test_the_kernel_equals_its_numpy_rule_bit_for_bit(shape, prior, rng):
     before = rng.integers(0, 256, shape, dtype=np.uint8)
     now = np.roll(before, (1, 2), axis=(0, 1))
     now[rng.random(shape) < 0.1] = 0  # some noise
@@ -38,8 +39,17 @@ def test_the_kernel_equals_its_numpy_rule_bit_for_bit(shape, rng):
     probes = np.column_stack([
         rng.uniform(-3, width + 3, 40), rng.uniform(-3, height + 3, 40), rng.uniform(0, 6, 40),
     ]).astype(np.float32)  # fmt: skip
-    ours = motion_probe(DeviceFrame.of(now), DeviceFrame.of(before), probes)
-    np.testing.assert_array_equal(ours, background_motion(now, before, probes))
+    ours = motion_probe(DeviceFrame.of(now), DeviceFrame.of(before), probes, prior)
+    np.testing.assert_array_equal(ours, background_motion(now, before, probes, prior))
+
+
+def test_the_search_is_about_the_prior(rng):
+    before = _textured((200, 240), rng)
+    now = _shifted(before, 11.0, -6.0)  # beyond the search range about no motion
+    probes = np.array([[120, 100, 3]], np.float32)
+    frames = DeviceFrame.of(now.astype(np.uint8)), DeviceFrame.of(before.astype(np.uint8))
+    np.testing.assert_allclose(motion_probe(*frames, probes, (10, -5))[0, :2], [11, -6], atol=0.2)
+    assert abs(motion_probe(*frames, probes)[0, 0] - 11) > 5
 
 
 @pytest.mark.parametrize("dx,dy", [(2.3, -1.2), (-0.4, 0.7), (0.0, 0.0), (-3.4, 3.1)])

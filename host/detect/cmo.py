@@ -19,12 +19,12 @@ from collections import deque
 import cv2
 import numpy as np
 
-from foveacl.detect.background import probes_of, with_background
+from foveacl.detect.background import BackgroundProbe
 from foveacl.detect.detection import Detection
-from foveacl.detect.motion import background_motion
 from foveacl.detect.params import CmoParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.frame_input import check_frame
+from foveacl.frontend.motion_rule import background_motion
 
 STAGES = ("cmo", "background")
 
@@ -48,6 +48,9 @@ class CmoDetector:
         )
         self.history: deque[tuple[int, np.ndarray]] = deque(
             maxlen=max(self.params.motion_frames, 1)
+        )
+        self.background = BackgroundProbe(
+            width, height, self.params.motion_frames, background_motion
         )
         self.frames_seen = 0
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
@@ -84,15 +87,20 @@ class CmoDetector:
         start = time.perf_counter()
         gray = check_frame(frame)
         if self.params.motion_frames:
-            earlier = [(n, f) for n, f in self.history if n < number]
-            if earlier and found:
-                wanted = number - self.params.motion_frames
-                then, before = min(earlier, key=lambda kept: (abs(kept[0] - wanted), -kept[0]))
-                motions = background_motion(gray, before, probes_of(found))
-                found = with_background(found, motions, number - then)
+            found = self.background.measure(
+                number, gray, lambda frames_back: self._earlier(number, frames_back), found
+            )
             self.history.append((number, gray))
         self.stage_seconds["background"] += time.perf_counter() - start
         return found
+
+    def _earlier(self, number: int, frames_back: int) -> tuple[int, np.ndarray] | None:
+        """The kept frame closest to ``frames_back`` frames before ``number``, with its number."""
+        earlier = [(n, f) for n, f in self.history if n < number]
+        if not earlier:
+            return None
+        wanted = number - frames_back
+        return min(earlier, key=lambda kept: (abs(kept[0] - wanted), -kept[0]))
 
     def _detect(self, frame: np.ndarray) -> list[Detection]:
         """The close-minus-open detections of one frame, strongest first."""

@@ -18,7 +18,7 @@ object,
 5. detections in frame pixels; objects closer than ``merge_gap`` (one object in two overlapping
    foveas, the fragments of one aircraft) merged;
 6. the background's motion around each detection [dma]: the frame memory keeps the last
-   ``motion_frames`` frames, and :func:`foveacl.detect.background_motion.motion_probe` matches
+   ``motion_frames`` frames, and :func:`foveacl.frontend.motion_probe.motion_probe` matches
    the background of each detection against the one ``motion_frames`` back (the tracker tells a
    cloud's fragment, which moves with its cloud, from an aircraft that holds its bearing).
 """
@@ -31,13 +31,13 @@ from dataclasses import replace
 import cv2
 import numpy as np
 
-from foveacl.detect.background import probes_of, with_background
-from foveacl.detect.background_motion import motion_probe
+from foveacl.detect.background import BackgroundProbe
 from foveacl.detect.cloud_edge import ring_probe
 from foveacl.detect.detection import Detection
 from foveacl.detect.params import FoveaParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.frame_history import FrameHistory
+from foveacl.frontend.motion_probe import motion_probe
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import Instruction, load_program
 from foveacl.runtime.device import DeviceContext, default_device
@@ -112,6 +112,7 @@ class FoveaDetector:
         self.history = (
             FrameHistory(self.preprocessor.frame, p.motion_frames) if p.motion_frames else None
         )
+        self.background = BackgroundProbe(width, height, p.motion_frames, motion_probe)
         self.frames_seen = 0
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
         self.soft_core = choose_mode(p.mode, device or default_device(), self.program)
@@ -143,12 +144,10 @@ class FoveaDetector:
 
     def _with_background(self, detections: list[Detection], number: int) -> list[Detection]:
         """The detections with their background's motion since ``motion_frames`` frames ago."""
-        earlier = self.history.earlier(number, self.params.motion_frames)
-        if earlier is None or not detections:
-            return detections
-        then, before = earlier
-        motions = motion_probe(self.preprocessor.frame, before, probes_of(detections))
-        return with_background(detections, motions, number - then)
+        return self.background.measure(
+            number, self.preprocessor.frame,
+            lambda frames_back: self.history.earlier(number, frames_back), detections,
+        )  # fmt: skip
 
     def _detect(self, frame: np.ndarray) -> list[Detection]:
         """Steps 1 to 5 of the module's text on one frame."""

@@ -7,14 +7,15 @@
  *
  * One probe = (x, y, exclusion radius r, unused), in frame pixels.  The background is the square
  * of (2R + 1)^2 pixels around (round(x), round(y)), R = FCL_MOTION_PATCH_RADIUS, less the disk of
- * radius r around its centre (the object itself).  For every shift s in [-S, S]^2,
- * S = FCL_MOTION_SEARCH, it is compared with the earlier frame by the sum of absolute differences
+ * radius r around its centre (the object itself).  For every shift s = prior + e, e in [-S, S]^2,
+ * S = FCL_MOTION_SEARCH and prior the expected displacement (the camera's motion, from the host),
+ * it is compared with the earlier frame by the sum of absolute differences
  *     SAD(s) = sum over background pixels p of |now(p) - before(p - s)|     (integers, exact)
  * and the best shift is the smallest SAD (ties: the first in scan order, sy then sx from -S).
  * Each axis is refined by the parabola through the best SAD and its two neighbours on that axis:
  *     offset = 0.5 * (SAD(-1) - SAD(+1)) / (SAD(-1) - 2 SAD(0) + SAD(+1)),  0 when the
  *     denominator is not positive or the best shift is at the search border (so displacements
- *     beyond S - 0.5 read as S),
+ *     beyond prior +- (S - 0.5) read as prior +- S),
  * in float32, each operation rounded (FP_CONTRACT OFF), so a NumPy float32 reference is
  * bit-identical.  Output per probe:
  *   out.x, out.y = the background's displacement from the earlier frame to this one, pixels
@@ -45,7 +46,8 @@ FCL_FOVEA_KERNEL void dma_motion_probe(__global const uchar *restrict now,
                                        __global const uchar *restrict before,
                                        __global const float4 *restrict probes,
                                        __global float4 *restrict out, const int width,
-                                       const int height, const int pitch) {
+                                       const int height, const int pitch, const int prior_x,
+                                       const int prior_y) {
     /* the SAD of every shift, indexed by the shift: local memory (one work-item per group) */
     __local uint sads[MOTION_SHIFTS];
     const float4 probe = probes[get_group_id(0)];
@@ -55,8 +57,8 @@ FCL_FOVEA_KERNEL void dma_motion_probe(__global const uchar *restrict now,
     int best_index = 0;
     FCL_PIPELINE
     for (int index = 0; index < MOTION_SHIFTS; ++index) {
-        const int sx = index % (2 * MOTION_S + 1) - MOTION_S;
-        const int sy = index / (2 * MOTION_S + 1) - MOTION_S;
+        const int sx = prior_x + index % (2 * MOTION_S + 1) - MOTION_S;
+        const int sy = prior_y + index / (2 * MOTION_S + 1) - MOTION_S;
         uint sad = 0u, counted = 0u;
         for (int v = -MOTION_R; v <= MOTION_R; ++v) {
             FCL_UNROLL
@@ -78,7 +80,7 @@ FCL_FOVEA_KERNEL void dma_motion_probe(__global const uchar *restrict now,
     }
     const int side = 2 * MOTION_S + 1;
     const int bx = best_index % side, by = best_index / side;
-    float dx = (float)(bx - MOTION_S), dy = (float)(by - MOTION_S);
+    float dx = (float)(prior_x + bx - MOTION_S), dy = (float)(prior_y + by - MOTION_S);
     if (bx > 0 && bx < side - 1)
         dx += motion_vertex(sads[best_index - 1], best, sads[best_index + 1]);
     if (by > 0 && by < side - 1)

@@ -1,5 +1,5 @@
-"""The background-motion rule on the host: how the background around a candidate moved between an
-earlier frame and this one, by block matching, in NumPy.
+"""The motion rule on the host: how the background around a point moved between an earlier frame
+and this one, by block matching, in NumPy.
 
 The same rule, bit for bit, as ``kernels/dma/motion_probe.cl`` (whose header states it): the
 CMO baseline uses this one on its host frames, and the validation suite checks the kernel
@@ -20,7 +20,9 @@ _OFFSETS = np.arange(-MOTION_PATCH_RADIUS, MOTION_PATCH_RADIUS + 1)
 _U, _V = (grid.ravel() for grid in np.meshgrid(_OFFSETS, _OFFSETS))
 
 
-def background_motion(now: np.ndarray, before: np.ndarray, probes: np.ndarray) -> np.ndarray:
+def background_motion(
+    now: np.ndarray, before: np.ndarray, probes: np.ndarray, prior: tuple[int, int] = (0, 0)
+) -> np.ndarray:
     """Per probe (x, y, exclusion radius): the background's displacement (dx, dy) from ``before``
     to ``now``, the best match's mean absolute difference per pixel and the mean over every shift.
 
@@ -28,6 +30,8 @@ def background_motion(now: np.ndarray, before: np.ndarray, probes: np.ndarray) -
     ----------
     now, before : numpy.ndarray of uint8, (H, W)
     probes : numpy.ndarray, (P, 3)
+    prior : (int, int)
+        The displacement expected (the camera's motion): the search is about it.
 
     Returns
     -------
@@ -42,19 +46,20 @@ def background_motion(now: np.ndarray, before: np.ndarray, probes: np.ndarray) -
         keep = (_U * _U + _V * _V).astype(np.float32) > np.float32(excluded) * np.float32(excluded)
         u, v = _U[keep], _V[keep]
         current = now[np.clip(cy + v, 0, height - 1), np.clip(cx + u, 0, width - 1)]
-        rows = np.clip(cy + v[None, :] - _SHIFTS[:, 1:2], 0, height - 1)
-        columns = np.clip(cx + u[None, :] - _SHIFTS[:, 0:1], 0, width - 1)
+        rows = np.clip(cy + v[None, :] - prior[1] - _SHIFTS[:, 1:2], 0, height - 1)
+        columns = np.clip(cx + u[None, :] - prior[0] - _SHIFTS[:, 0:1], 0, width - 1)
         sads = np.abs(current[None, :] - before[rows, columns]).sum(axis=1).astype(np.int64)
-        result[index] = _refined(sads, len(u))
+        result[index] = _refined(sads, len(u), prior)
     return result
 
 
-def _refined(sads: np.ndarray, pixels: int) -> tuple[np.float32, ...]:
-    """The best shift, refined per axis by the parabola through its neighbours, and the SADs per
-    pixel, in the kernel's float32 order."""
+def _refined(sads: np.ndarray, pixels: int, prior: tuple[int, int]) -> tuple[np.float32, ...]:
+    """The best shift about ``prior``, refined per axis by the parabola through its neighbours,
+    and the SADs per pixel, in the kernel's float32 order."""
     best = int(np.argmin(sads))  # the first of the smallest, in scan order
     bx, by = best % _SIDE, best // _SIDE
-    dx, dy = np.float32(bx - MOTION_SEARCH), np.float32(by - MOTION_SEARCH)
+    dx = np.float32(prior[0] + bx - MOTION_SEARCH)
+    dy = np.float32(prior[1] + by - MOTION_SEARCH)
     if 0 < bx < _SIDE - 1:
         dx = np.float32(dx + _vertex(sads[best - 1], sads[best], sads[best + 1]))
     if 0 < by < _SIDE - 1:

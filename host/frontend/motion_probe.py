@@ -1,10 +1,10 @@
-"""The background-motion probe: how the background around each candidate moved, from the frame
-memory's earlier frame to this one (``kernels/dma/motion_probe.cl``, whose header gives the
-rule).
+"""The motion probe: how the background around each point moved, from one of the frame memory's
+earlier frames to this one (``kernels/dma/motion_probe.cl``, whose header gives the rule).
 
 A fragment of a cloud moves with its cloud; an aircraft on a collision course holds its bearing
 and moves against a drifting cloud behind it; the camera's rotation moves both alike.  The
-tracker compares a track's own motion with its background's.
+tracker compares a track's own motion with its background's, and the camera's own motion is the
+median of probes spread over the frame (:mod:`foveacl.frontend.ego_motion`).
 """
 
 from __future__ import annotations
@@ -17,7 +17,9 @@ from foveacl.frontend.frame_memory import DeviceFrame
 from foveacl.runtime.launch import launch
 
 
-def motion_probe(now: DeviceFrame, before: DeviceFrame, probes: np.ndarray) -> np.ndarray:
+def motion_probe(
+    now: DeviceFrame, before: DeviceFrame, probes: np.ndarray, prior: tuple[int, int] = (0, 0)
+) -> np.ndarray:
     """The background's displacement around each probe from ``before`` to ``now``.
 
     Parameters
@@ -26,6 +28,8 @@ def motion_probe(now: DeviceFrame, before: DeviceFrame, probes: np.ndarray) -> n
         Two frames of one size on one device.
     probes : numpy.ndarray, (P, 3)
         Per probe: centre x, centre y and the radius of the object to leave out, frame pixels.
+    prior : (int, int)
+        The displacement expected, pixels (the camera's motion): the search is about it.
 
     Returns
     -------
@@ -58,7 +62,8 @@ def motion_probe(now: DeviceFrame, before: DeviceFrame, probes: np.ndarray) -> n
     out = cl.Buffer(device.context, mf.WRITE_ONLY, result.nbytes)
     launch(
         device, ("dma/motion_probe.cl", "dma_motion_probe"), len(probes), now.buffer,
-        before.buffer, probe_buffer, out, now.width, now.height, now.pitch,
+        before.buffer, probe_buffer, out, now.width, now.height, now.pitch, int(prior[0]),
+        int(prior[1]),
     )  # fmt: skip
     cl.enqueue_copy(device.queue, result, out)
     return result
