@@ -61,7 +61,9 @@ class BackgroundProbe:
             return detections
         then, before = back
         motions = self.probe(now, before, probes_of(detections), self.ego.between(then, number))
-        return with_background(detections, motions, number - then)
+        camera = np.array(self.ego.displacement(then, number)) / (number - then)
+        surroundings = self.ego.surroundings([(d.x, d.y) for d in detections])
+        return with_background(detections, motions, number - then, camera, surroundings)
 
 
 def probes_of(detections: list[Detection]) -> np.ndarray:
@@ -72,18 +74,21 @@ def probes_of(detections: list[Detection]) -> np.ndarray:
 
 
 def with_background(
-    detections: list[Detection], motions: np.ndarray, frames_apart: int
+    detections: list[Detection],
+    motions: np.ndarray,
+    frames_apart: int,
+    camera: np.ndarray,
+    surroundings: np.ndarray,
 ) -> list[Detection]:
-    """The detections with their background's motion: per frame, from the probes' results."""
+    """The detections with their background's motion per frame, from the probes' results, the
+    camera's displacement per frame over the same frames and each one's surroundings."""
     textures = texture_of(motions)
+    rates = motions[:, :2] / frames_apart
+    motions_of = [
+        BackgroundMotion(float(dx), float(dy), float(texture), *map(float, camera), float(around))
+        for (dx, dy), texture, around in zip(rates, textures, surroundings, strict=True)
+    ]
     return [
-        dataclasses.replace(
-            detection,
-            background=BackgroundMotion(
-                float(dx) / frames_apart, float(dy) / frames_apart, float(texture)
-            ),
-        )
-        for detection, (dx, dy, _best, _mean), texture in zip(
-            detections, motions, textures, strict=True
-        )
+        dataclasses.replace(detection, background=motion)
+        for detection, motion in zip(detections, motions_of, strict=True)
     ]

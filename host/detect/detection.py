@@ -20,11 +20,22 @@ class BackgroundMotion:
         shift searched, minus that of the best shift, over that of the best shift (what noise and
         change leave; :func:`foveacl.detect.background.texture`).  Flat sky gives about 0.5 (no
         shift matches much better than another); clouds and terrain 1 to 5.
+    camera_dx, camera_dy : float
+        The camera's own displacement per frame over the same frames, pixels
+        (:class:`~foveacl.frontend.ego_motion.EgoMotion`): how a point at the sky's distance that
+        holds its bearing moves in the frame.  0 when the detector does not measure it.
+    surroundings : float
+        The highest texture of the camera-motion grid's probes within one grid spacing: clouds,
+        terrain or the horizon nearby (1 and more), or clear sky about the detection (under 1).
+        0 when the detector does not measure it.
     """
 
     dx: float
     dy: float
     texture: float
+    camera_dx: float = 0.0
+    camera_dy: float = 0.0
+    surroundings: float = 0.0
 
 
 @dataclass(frozen=True)

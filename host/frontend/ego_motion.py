@@ -29,11 +29,16 @@ MIN_TEXTURED = 3
 """Fewest textured probes from which a frame's displacement is measured."""
 
 
+def grid_spacing(width: int, height: int, count: int = GRID_PROBES) -> float:
+    """The side of the square cells, pixels, of which about ``count`` tile the frame."""
+    return max(math.sqrt(width * height / count), 1.0)
+
+
 def probe_grid(width: int, height: int, count: int = GRID_PROBES) -> np.ndarray:
     """About ``count`` probes (x, y, 0) at the centres of square cells that tile the frame."""
     if count < 1:
         raise InputValueError(f"count: expected at least one probe, got {count}")
-    spacing = max(math.sqrt(width * height / count), 1.0)
+    spacing = grid_spacing(width, height, count)
     xs = np.arange(spacing / 2, width, spacing)
     ys = np.arange(spacing / 2, height, spacing)
     grid = np.array([(x, y, 0.0) for y in ys for x in xs], np.float32)
@@ -71,6 +76,10 @@ class EgoMotion:
     ----------
     probes : numpy.ndarray, (P, 3)
         The grid.
+    spacing : float
+        Its cells' side, pixels.
+    textures : numpy.ndarray, (P,)
+        The texture of each probe in the last frame.
     last : (float, float)
         The latest displacement measured, pixels a frame (x right, y down).
     """
@@ -79,11 +88,15 @@ class EgoMotion:
     height: int
     min_texture: float = 1.0
     probes: np.ndarray = field(init=False)
+    spacing: float = field(init=False)
+    textures: np.ndarray = field(init=False, repr=False)
     last: tuple[float, float] = (0.0, 0.0)
     _per_frame: dict[int, tuple[float, float]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self.probes = probe_grid(self.width, self.height)
+        self.spacing = grid_spacing(self.width, self.height)
+        self.textures = np.zeros(len(self.probes), np.float32)
 
     def prior(self, frames_apart: int = 1) -> tuple[int, int]:
         """The displacement to search about ``frames_apart`` frames on: the last one's, rounded."""
@@ -95,20 +108,33 @@ class EgoMotion:
     def update(self, number: int, motions: np.ndarray, frames_apart: int) -> bool:
         """Take the grid's probe results for frame ``number`` against the frame ``frames_apart``
         before; return whether the frame's displacement could be measured."""
-        textured = texture_of(motions) >= self.min_texture
-        if textured.sum() < MIN_TEXTURED:
-            self._per_frame[number] = self.last
-            return False
-        shift = np.median(motions[textured, :2], axis=0) / frames_apart
-        self.last = (float(shift[0]), float(shift[1]))
+        self.textures = texture_of(motions)
+        textured = self.textures >= self.min_texture
+        measured = int(textured.sum()) >= MIN_TEXTURED
+        if measured:
+            shift = np.median(motions[textured, :2], axis=0) / frames_apart
+            self.last = (float(shift[0]), float(shift[1]))
         self._per_frame[number] = self.last
         for old in [n for n in self._per_frame if n < number - KEPT_FRAMES]:
             del self._per_frame[old]
-        return True
+        return measured
 
-    def between(self, then: int, now: int) -> tuple[int, int]:
-        """The camera's displacement from frame ``then`` to frame ``now``, rounded pixels: the sum
-        of the frames' displacements (the last one for frames not measured)."""
+    def displacement(self, then: int, now: int) -> tuple[float, float]:
+        """The camera's displacement from frame ``then`` to frame ``now``, pixels: the sum of the
+        frames' displacements (the last one for frames not measured)."""
         steps = [self._per_frame.get(n, self.last) for n in range(then + 1, now + 1)]
         total = np.sum(steps, axis=0) if steps else np.zeros(2)
-        return math.floor(total[0] + 0.5), math.floor(total[1] + 0.5)
+        return float(total[0]), float(total[1])
+
+    def between(self, then: int, now: int) -> tuple[int, int]:
+        """:meth:`displacement`, rounded to pixels (the probe's prior)."""
+        dx, dy = self.displacement(then, now)
+        return math.floor(dx + 0.5), math.floor(dy + 0.5)
+
+    def surroundings(self, points: np.ndarray) -> np.ndarray:
+        """Per point (x, y): the highest texture of the last frame's grid probes within one grid
+        spacing; 0 before any frame."""
+        points = np.asarray(points, np.float64).reshape(-1, 2)
+        distance2 = ((points[:, None, :] - self.probes[None, :, :2]) ** 2).sum(axis=2)
+        near = distance2 <= self.spacing**2
+        return np.where(near, self.textures[None, :], 0.0).max(axis=1, initial=0.0)

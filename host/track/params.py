@@ -81,9 +81,20 @@ class TrackerParams:
         Systematic error of a measured background rate per axis, deg/s, that the test allows
         for: 0.05 deg/s is a pixel a second at 0.05 deg a pixel, twice the probe's sub-pixel
         bias over its 4 frames.
+    growth_window_s : float
+        Seconds of a track's recent contrasts that its growth is fitted to
+        (:mod:`foveacl.track.looming`): 4.
+    growth_min_hits : int
+        Fewest detections in that window for the growth to count: 20, a second at 20 Hz.
+    min_growth : float
+        Growth of ``ln|contrast|`` per second from which a track among clutter that moves with
+        its background is confirmed as approaching: 0.05, ``2 / tau`` for a time to collision
+        ``tau`` of 40 s (twice the paper's 20 s of warning).
+    growth_sigmas : float
+        Standard errors by which that growth must exceed 0: 3.
     max_pending_frames : int
-        Frames a track may wait for that test, while it keeps ``confirm_hits`` detections in
-        every ``confirm_window`` frames, before it is dropped: 100, 5 s at 20 Hz.
+        Frames a track may wait for those tests, while it keeps ``confirm_hits`` detections in
+        every ``confirm_window`` frames, before it is dropped: 200, 10 s at 20 Hz.
 
     Raises
     ------
@@ -108,7 +119,11 @@ class TrackerParams:
     against_background_hits: int = 10
     background_rate_tolerance: float = 0.05
     background_radius: float = 64.0
-    max_pending_frames: int = 100
+    growth_window_s: float = 4.0
+    growth_min_hits: int = 20
+    min_growth: float = 0.05
+    growth_sigmas: float = 3.0
+    max_pending_frames: int = 200
 
     def __post_init__(self) -> None:
         for field in fields(self):
@@ -133,6 +148,10 @@ class TrackerParams:
         ):  # fmt: skip
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
         self._require("against_background_hits", self.against_background_hits >= 3, "at least 3")
+        self._require("growth_window_s", self.growth_window_s > 0, "a positive value")
+        self._require("growth_min_hits", self.growth_min_hits >= 4, "at least 4")
+        for name in ("min_growth", "growth_sigmas"):
+            self._require(name, getattr(self, name) >= 0, "a value >= 0")
         self._require(
             "max_pending_frames",
             self.max_pending_frames >= self.confirm_window,

@@ -17,8 +17,14 @@ errors come from the scatter of the directions about their line (at least the me
 and of the measured background rates about their mean; ``tolerance`` bounds what no number of
 detections averages away: the probe's sub-pixel bias, and a fragment that slides along its cloud.
 
-Only detections whose background is textured take part: on flat sky the background's motion is
-not defined (any shift matches), and neither is clutter there.
+A detection whose own background is flat takes the motion of the textured backgrounds near it in
+its frame (a wisp beside its cloud), and where there are none, the camera's own motion: that of
+whatever lies at the sky's distance and holds its bearing (an isolated cloudlet on clear sky).
+Such a reference only matters among clutter: a track whose surroundings are clear sky
+(:attr:`~foveacl.detect.detection.BackgroundMotion.surroundings`) is confirmed by its
+detections alone, since nothing there could make a persistent false one.  Among clutter, a track
+that moves with its reference is confirmed only once it looms (:mod:`foveacl.track.looming`): an
+aircraft on a collision course holds its bearing like the clouds behind it, but grows.
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ import numpy as np
 
 from foveacl.detect.detection import Detection
 from foveacl.frontend.rig import CameraRig
+from foveacl.track.looming import Growth
 from foveacl.track.params import TrackerParams
 
 
@@ -52,30 +59,33 @@ class RelativeMotion:
     background_rates: list[tuple[float, float]] = field(default_factory=list)
     textured_times: list[float] = field(default_factory=list)
     measured: int = 0
+    cluttered: int = 0
 
     def add(
         self,
         time: float,
         direction: tuple[float, float],
-        measured: bool,
         rate: tuple[float, float] | None,
+        cluttered: bool,
     ) -> None:
-        """One detection at ``time`` (s) in ``direction`` (deg); ``measured`` when its background
-        was probed, and ``rate`` its angular rate (deg/s) when that background was textured."""
+        """One detection at ``time`` (s) in ``direction`` (deg); ``rate``, the angular rate (deg/s)
+        of its reference when its background was probed; ``cluttered`` when clouds or terrain
+        were about it."""
         self.times.append(time)
         self.directions.append(direction)
-        self.measured += measured
+        self.cluttered += cluttered
         if rate is not None:
+            self.measured += 1
             self.background_rates.append(rate)
             self.textured_times.append(time)
 
     @property
-    def textured_fraction(self) -> float:
-        """The share of the probed detections whose background was textured."""
-        return len(self.background_rates) / self.measured if self.measured else 0.0
+    def cluttered_fraction(self) -> float:
+        """The share of the probed detections that had clutter about them."""
+        return self.cluttered / self.measured if self.measured else 0.0
 
     def chi2(self) -> float:
-        """The z^2 of the module's text; 0 with fewer than three textured detections."""
+        """The z^2 of the module's text; 0 with fewer than three probed detections."""
         if len(self.background_rates) < 3:
             return 0.0
         track_rate, track_error = self._track_rate()
@@ -87,7 +97,7 @@ class RelativeMotion:
 
     def _track_rate(self) -> tuple[np.ndarray, np.ndarray]:
         """The track's angular velocity per axis (deg/s) and its standard error, by least squares
-        over the detections since the first textured one."""
+        over the detections since the first probed one."""
         start = self.textured_times[0]
         times = np.asarray([t for t in self.times if t >= start])
         directions = np.asarray(
@@ -104,43 +114,62 @@ class RelativeMotion:
         return slope, sigma / math.sqrt(spread)
 
 
-def moves_on_its_own(relative: RelativeMotion, params: TrackerParams, probed: bool) -> bool:
-    """Whether a track may be confirmed as far as its background goes: its background was flat,
-    or its motion differs from the textured background's by ``against_background_chi2``.
+def may_confirm(
+    relative: RelativeMotion, growth: Growth, params: TrackerParams, probed: bool
+) -> bool:
+    """Whether a track may be confirmed as far as its background goes: clear sky about it, or
+    among clutter a motion against its reference (``against_background_chi2``) or a growth of
+    its contrast (``min_growth`` per second, ``growth_sigmas`` standard errors).
 
     ``probed``: the detector reports backgrounds, so three of the track's detections must have
     been probed first.
     """
     if relative.measured < 3:
         return not probed
-    if relative.textured_fraction < 0.5:
+    if relative.cluttered_fraction < 0.5:
+        return True
+    if len(relative.background_rates) >= params.against_background_hits and (
+        relative.chi2() >= params.against_background_chi2
+    ):
         return True
     return (
-        len(relative.background_rates) >= params.against_background_hits
-        and relative.chi2() >= params.against_background_chi2
+        growth.points >= params.growth_min_hits
+        and growth.slope >= params.min_growth
+        and growth.z >= params.growth_sigmas
     )
 
 
 def background_rates(
     detections: list[Detection], rig: CameraRig, fps: float, params: TrackerParams
 ) -> list[tuple[float, float] | None]:
-    """The angular rate (deg/s) of each detection's background: its own where its background is
+    """The angular rate (deg/s) of each detection's reference: its background's own where that is
     textured (``background_texture``), else the median of the textured ones within
     ``background_radius`` pixels in this frame (a wisp on flat sky beside its cloud moves with
-    that cloud); None where neither exists."""
+    that cloud), else the camera's (the sky's distance); None where its background was not
+    probed."""
     rates = [_own_rate(d, rig, fps, params.background_texture) for d in detections]
     known = [(d.x, d.y, r) for d, r in zip(detections, rates, strict=True) if r is not None]
-    if not known:
-        return rates
-    xy = np.array([(x, y) for x, y, _rate in known])
-    values = np.array([rate for _x, _y, rate in known])
+    xy = np.array([(x, y) for x, y, _rate in known]).reshape(-1, 2)
+    values = np.array([rate for _x, _y, rate in known]).reshape(-1, 2)
     limit = params.background_radius**2
     for index, detection in enumerate(detections):
         if rates[index] is None and detection.background is not None:
             near = ((xy - (detection.x, detection.y)) ** 2).sum(axis=1) <= limit
             if near.any():
                 rates[index] = tuple(float(v) for v in np.median(values[near], axis=0))
+            else:
+                motion = detection.background
+                rates[index] = _rate(detection, rig, fps, motion.camera_dx, motion.camera_dy)
     return rates
+
+
+def cluttered(detection: Detection, params: TrackerParams) -> bool:
+    """Whether clouds or terrain were about a probed detection: its own background or its
+    surroundings textured."""
+    motion = detection.background
+    return motion is not None and max(motion.texture, motion.surroundings) >= (
+        params.background_texture
+    )
 
 
 def _own_rate(
@@ -150,8 +179,14 @@ def _own_rate(
     background = detection.background
     if background is None or not background.texture >= texture:
         return None
+    return _rate(detection, rig, fps, background.dx, background.dy)
+
+
+def _rate(
+    detection: Detection, rig: CameraRig, fps: float, dx: float, dy: float
+) -> tuple[float, float]:
+    """The angular rate (deg/s) of a displacement (dx, dy) per frame at a detection's pixel."""
     (az0, az1), (el0, el1) = rig.to_angles(
-        np.array([detection.x, detection.x + background.dx]),
-        np.array([detection.y, detection.y + background.dy]),
+        np.array([detection.x, detection.x + dx]), np.array([detection.y, detection.y + dy])
     )
     return (float(az1 - az0) * fps, float(el1 - el0) * fps)

@@ -66,8 +66,9 @@ from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.rig import CameraRig
 from foveacl.track.approach import fit_approach
 from foveacl.track.kalman import KalmanFilter
+from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
-from foveacl.track.relative_motion import RelativeMotion, background_rates, moves_on_its_own
+from foveacl.track.relative_motion import RelativeMotion, background_rates, cluttered, may_confirm
 from foveacl.track.report import TrackReport
 
 _UNASSIGNABLE = 1e12
@@ -93,6 +94,8 @@ class _Track:
         self.relative = RelativeMotion(
             params.measurement_sigma_deg, params.background_rate_tolerance
         )
+        self.looming = Looming(params.growth_window_s)
+        self.params = params
         self._record(time, detection, size, position, background_rate)
 
     def _record(
@@ -104,9 +107,10 @@ class _Track:
         self.misses = 0
         self.recent.append(True)
         self.sizes.append((time, size))
+        self.looming.add(time, detection.contrast)
         self.relative.add(
-            time, (float(position[0]), float(position[1])), detection.background is not None,
-            background_rate,
+            time, (float(position[0]), float(position[1])), background_rate,
+            cluttered(detection, self.params),
         )  # fmt: skip
 
     def hit(
@@ -285,7 +289,7 @@ class Tracker:
 
     def _survives(self, track: _Track, frame: int) -> bool:
         """Whether ``track`` lives on after ``frame``; confirms a tentative one with enough hits
-        and, on a textured background, motion against it."""
+        and, among clutter, motion against its background or growth."""
         params = self.params
         if track.track_id:
             return track.misses <= params.max_coast
@@ -295,8 +299,8 @@ class Tracker:
                 return False  # can no longer be confirmed
         elif sum(track.recent) < params.confirm_hits or age > params.max_pending_frames:
             return False  # waited for the background test, and lost the detections or the time
-        if track.hits >= params.confirm_hits and moves_on_its_own(
-            track.relative, params, self._probed_backgrounds
+        if track.hits >= params.confirm_hits and may_confirm(
+            track.relative, track.looming.growth(), params, self._probed_backgrounds
         ):
             self._confirm(track)
         return True

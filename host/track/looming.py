@@ -1,0 +1,72 @@
+"""A track's looming: the growth of its contrast that tells an approaching aircraft from clutter.
+
+An aircraft on a collision course holds its bearing, and so does a cloud's fragment: against the
+sky's distant clouds both stand still once the camera's own motion is taken out.  What tells them
+apart is the approach.  An object smaller than a pixel, or than the optics' blur, shows a contrast
+proportional to the solid angle it covers, ``A / R^2``, times the atmosphere's transmission
+``exp(-3.912 R / V)`` (Koschmieder); at a closing speed ``v`` its logarithm grows at
+
+    d ln|c| / dt = 2 v / R + 3.912 v / V = 2 / tau + 3.912 v / V,
+
+with ``tau = R / v`` the time to collision: about 0.07 a second at 3 km and 100 m/s, 0.1 at 2 km.
+A fragment's contrast wanders with its cloud's evolution and does not grow for long.
+
+:class:`Looming` keeps the times and ``ln|contrast|`` of a track's detections and fits a line
+to those of the last ``window_s`` seconds.  The slope's standard error comes from the residuals,
+with the number of points reduced for their correlation from frame to frame (a fragment's contrast
+drifts slowly, which would otherwise read as many independent measurements):
+``n_eff = n (1 - r1) / (1 + r1)``, ``r1`` the residuals' lag-one autocorrelation (at least 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Growth:
+    """The fitted growth of ``ln|contrast|``: slope (1/s), its standard error and the points."""
+
+    slope: float
+    sigma: float
+    points: int
+
+    @property
+    def z(self) -> float:
+        """The slope in standard errors (0 when it is not defined)."""
+        return self.slope / self.sigma if self.sigma > 0 and math.isfinite(self.sigma) else 0.0
+
+
+@dataclass
+class Looming:
+    """The contrasts of a track's detections over the last ``window_s`` seconds."""
+
+    window_s: float
+    samples: deque[tuple[float, float]] = field(default_factory=deque)
+
+    def add(self, time: float, contrast: float) -> None:
+        """One detection's ``contrast`` (gray levels, either sign, not 0) at ``time`` (s)."""
+        self.samples.append((time, math.log(max(abs(contrast), 1e-6))))
+        while self.samples and self.samples[0][0] <= time - self.window_s:
+            self.samples.popleft()
+
+    def growth(self) -> Growth:
+        """The line through the window's ``(time, ln|contrast|)``; an infinite standard error
+        with fewer than 4 points or no spread in time."""
+        if len(self.samples) < 4:
+            return Growth(0.0, math.inf, len(self.samples))
+        times, values = np.asarray(self.samples).T
+        centred = times - times.mean()
+        spread = float((centred**2).sum())
+        if spread <= 0:
+            return Growth(0.0, math.inf, len(times))
+        slope = float((centred * (values - values.mean())).sum() / spread)
+        residuals = values - values.mean() - slope * centred
+        variance = float((residuals**2).sum()) / (len(times) - 2)
+        lag = float((residuals[1:] * residuals[:-1]).sum() / max((residuals**2).sum(), 1e-12))
+        inflation = (1 + max(lag, 0.0)) / (1 - min(max(lag, 0.0), 0.95))
+        return Growth(slope, math.sqrt(variance * inflation / spread), len(times))

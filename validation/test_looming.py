@@ -1,0 +1,111 @@
+"""A track's looming (:mod:`foveacl.track.looming`) and the tracker's use of it: among clutter a
+track that holds its bearing with the clouds is confirmed only once it grows."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from foveacl.detect.detection import BackgroundMotion, Detection
+from foveacl.frontend.rig import CameraRig
+from foveacl.track.looming import Looming
+from foveacl.track.params import TrackerParams
+from foveacl.track.relative_motion import background_rates
+from foveacl.track.tracker import Tracker
+
+FPS = 20.0
+RIG = CameraRig.single(400, 400)
+
+
+def _approach_contrast(t: float, start_range: float = 3000.0, speed: float = 100.0) -> float:
+    """An unresolved aircraft's contrast at time ``t``: proportional to 1 / R^2."""
+    return -40.0 * (start_range / (start_range - speed * t)) ** 2
+
+
+def test_an_approach_grows_at_two_over_its_time_to_collision(rng):
+    looming = Looming(window_s=4.0)
+    for frame in range(80):
+        t = frame / FPS
+        looming.add(t, _approach_contrast(t) * math.exp(rng.normal(0, 0.1)))
+    growth = looming.growth()
+    range_now = 3000.0 - 100.0 * 79 / FPS
+    expected = 2 * 100.0 / np.mean([range_now, range_now + 400])  # over the 4 s window
+    assert growth.slope == pytest.approx(expected, rel=0.25)
+    assert growth.z > 5 and growth.points == 80
+
+
+def test_a_slowly_wandering_contrast_does_not_read_as_growth(rng):
+    """A cloud fragment's contrast wanders about its level (AR(1), correlation 0.95 a frame, 0.15
+    standard deviation in ln): its residuals are correlated, and count as few measurements."""
+    phi, sigma = 0.95, 0.15
+    corrected = plain = 0
+    for _ in range(100):
+        looming = Looming(window_s=4.0)
+        level = rng.normal(0, sigma)
+        for frame in range(200):
+            level = phi * level + sigma * math.sqrt(1 - phi**2) * rng.normal()
+            looming.add(frame / FPS, 30 * math.exp(level))
+        growth = looming.growth()
+        corrected += growth.z >= 3 and growth.slope >= 0.05
+        times, values = np.asarray(looming.samples).T
+        slope, intercept = np.polyfit(times, values, 1)
+        residuals = values - slope * times - intercept
+        spread = ((times - times.mean()) ** 2).sum()
+        error = math.sqrt((residuals**2).sum() / (len(times) - 2) / spread)
+        plain += slope / error >= 3 and slope >= 0.05
+    assert corrected <= 10 < plain
+
+
+def test_too_few_points_have_no_growth():
+    looming = Looming(window_s=4.0)
+    for frame in range(3):
+        looming.add(frame / FPS, 10 + frame)
+    assert looming.growth().z == 0.0
+    assert math.isinf(looming.growth().sigma)
+
+
+def test_the_window_keeps_only_recent_contrasts():
+    looming = Looming(window_s=1.0)
+    for frame in range(100):
+        looming.add(frame / FPS, 10.0)
+    assert looming.growth().points == 20
+
+
+def _clutter_run(params: TrackerParams | None, contrast, rate_px: float = 0.0, frames: int = 160):
+    """A point at (200 + rate t, 200) on flat sky among clouds (surroundings 3), the camera still;
+    ``contrast(t)`` its contrast.  Returns the frames with a confirmed track."""
+    tracker = Tracker(RIG, FPS, params)
+    confirmed = []
+    for frame in range(1, frames + 1):
+        background = BackgroundMotion(0.0, 0.0, 0.3, 0.0, 0.0, surroundings=3.0)
+        detection = Detection(
+            200 + rate_px * frame, 200, 2, 2, contrast(frame / FPS), 10, background
+        )
+        if tracker.update(frame, [detection]):
+            confirmed.append(frame)
+    return confirmed
+
+
+def test_among_clutter_a_point_that_holds_its_bearing_and_does_not_grow_is_never_confirmed():
+    assert _clutter_run(None, lambda t: -30.0) == []
+
+
+def test_among_clutter_an_approaching_point_is_confirmed_once_it_grows():
+    confirmed = _clutter_run(None, _approach_contrast)
+    assert confirmed and 20 <= confirmed[0] <= 80
+
+
+def test_among_clutter_a_point_moving_against_the_sky_is_confirmed():
+    confirmed = _clutter_run(None, lambda t: -30.0, rate_px=0.5)  # 0.5 deg/s against the camera
+    assert confirmed and confirmed[0] <= 40
+
+
+def test_a_flat_background_without_textured_neighbours_takes_the_cameras_motion():
+    flat = Detection(100, 100, 2, 2, -20, 10, BackgroundMotion(9.0, 9.0, 0.2, 1.0, -0.5, 3.0))
+    cloud = Detection(300, 300, 2, 2, 20, 10, BackgroundMotion(2.0, 0.0, 4.0, 1.0, -0.5, 4.0))
+    rates = background_rates([flat, cloud], RIG, FPS, TrackerParams())
+    deg = RIG.deg_per_px
+    assert rates[0] == pytest.approx((1.0 * deg[0] * FPS, 0.5 * deg[1] * FPS), rel=1e-3)
+    assert rates[1] == pytest.approx((2.0 * deg[0] * FPS, 0.0), abs=1e-6)
