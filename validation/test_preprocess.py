@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import warnings
 
 import cv2
 import numpy as np
@@ -169,7 +170,11 @@ def test_the_contrast_mask_comes_only_from_the_host(device):
     options = ["-cl-std=CL1.2", *kernel_defines(), f"-I{root}"]
     with pytest.raises(cl.RuntimeError, match="FCL_CONTRAST_K is not defined"):
         cl.Program(device.context, source).build(options=options)
-    cl.Program(device.context, source).build(options=[*options, contrast_define(CENTRE_SURROUND)])
+    with warnings.catch_warnings():  # a compiler's notes (PoCL 3.0: vector ABI) are no failure,
+        warnings.simplefilter("ignore", cl.CompilerWarning)  # as in the kernel cache
+        cl.Program(device.context, source).build(
+            options=[*options, contrast_define(CENTRE_SURROUND)]
+        )
 
 
 # ---- the box-sum path of ring masks, the fused candidates sweep, the packed outputs ----------
