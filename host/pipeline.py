@@ -5,14 +5,16 @@ close-minus-open baseline) and the tracker.  Parameters are one flat namespace: 
 detector's parameter class and of the tracker's, listed and checked by :mod:`foveacl.parameters`
 (which also reads parameter files).
 
-Output rows are MOTChallenge result rows ``frame,id,x,y,w,h,conf,-1,-1,-1``: frames from 1,
+Output rows are MOTChallenge result rows ``frame,id,x,y,w,h,conf,ttc,-1,-1``: frames from 1,
 ``id`` the confirmed track's id, the pixel box of its detection (its predicted box while it
-coasts), one row per confirmed track per frame.  :func:`run_on_sequence` is the runner that the
+coasts), the track's time to collision in seconds (-1 while it has none), one row per confirmed
+track per frame.  :func:`run_on_sequence` is the runner that the
 evaluation's jobs take (a :class:`foveacl.evaluation.jobs.DetectorRunner`).
 """
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -137,12 +139,17 @@ def check_detector(
 
 
 def track_rows(tracks: list[TrackReport]) -> list[tuple[float, ...]]:
-    """MOTChallenge result rows of confirmed tracks."""
+    """MOTChallenge result rows of confirmed tracks, with the time-to-collision estimate in the
+    eighth column (-1 where the track has none; :data:`foveacl.evaluation.results.TTC_COLUMN`)."""
     return [
         (t.frame, t.track_id, t.x - t.width / 2, t.y - t.height / 2, t.width, t.height,
-         t.confidence, -1, -1, -1)
+         t.confidence, _ttc_field(t.time_to_collision), -1, -1)
         for t in tracks
     ]  # fmt: skip
+
+
+def _ttc_field(time_to_collision: float) -> float:
+    return time_to_collision if math.isfinite(time_to_collision) and time_to_collision > 0 else -1
 
 
 @dataclass

@@ -426,3 +426,49 @@ def test_an_empty_sky_reads_with_null_ranges(tmp_path):
     assert len(gt.boxes) == 0 and np.isnan(gt.range).all()
     result = evaluate_sequence(gt, np.array([[3, 1, 5, 5, 3, 3, 1, -1, -1, -1]], float))
     assert result.false_tracks == 1 and result.encounters == ()
+
+
+# --- the issue's targets: time to collision, confirmations at 2 km, conditions -----------------
+
+
+def test_time_to_collision_estimates_are_scored_between_500_and_1000_m(tmp_path):
+    """Frames 3-20 are at 960 to 620 m (true TTC 9.6 to 6.2 s): an estimate 10% long everywhere
+    scores an RMS of 0.1; frames without an estimate are counted apart; a 900 m floor for the
+    scored ranges keeps only frames 3-8."""
+    gt = load_sequence(write_sequence(tmp_path / "seq", intruder()))
+    rows = as_rows(intruder())
+    rows[:, 7] = 1.1 * gt.time_to_collision
+    rows[-4:, 7] = -1
+    result = evaluate_sequence(gt, rows)
+    assert len(result.ttc_errors) == 14 and result.ttc_missing == 4
+    assert np.sqrt(np.mean(np.square(result.ttc_errors))) == pytest.approx(0.1)
+    near = evaluate_sequence(gt, rows, Rule(ttc_ranges=(900.0, 1000.0)))
+    assert len(near.ttc_errors) == 4 and near.ttc_missing == 0
+
+
+def test_a_result_file_carries_the_time_to_collision_in_its_eighth_column(tmp_path):
+    path = tmp_path / "seq.txt"
+    path.write_text("3,7,13,20,3,2,1,9.5,-1,-1\n4,7,14,20,3,2,1,-1,-1,-1\n5,7,15,20,3,2\n")
+    assert load_results(path, 20)[:, 7].tolist() == [9.5, -1.0, -1.0]
+
+
+def test_the_conditions_of_a_sequence_come_from_its_meta_and_group_the_tables(tmp_path):
+    from foveacl.evaluation.tables import condition_rows
+
+    for name, sky, visibility in (("a", "broken", 10000), ("b", "clear", 30000)):
+        folder = write_sequence(tmp_path / "suite" / name, intruder())
+        meta = json.loads((folder / "meta.json").read_text())
+        meta.update(sky=sky, visibility_m=visibility, intruder={"kind": "glider"})
+        (folder / "meta.json").write_text(json.dumps(meta))
+    assert load_sequence(tmp_path / "suite" / "a").conditions == {
+        "sky": "broken", "visibility": "10 km", "intruder": "glider"
+    }  # fmt: skip
+    report = evaluate(
+        tmp_path / "suite", results=_results(tmp_path, {"a": intruder(), "b": []}), workers=1
+    )
+    rows = {(r["condition"], r["value"]): r for r in condition_rows(report.sets[0])}
+    assert set(rows) == {("sky", "broken"), ("sky", "clear"), ("visibility", "10 km"),
+                         ("visibility", "30 km"), ("intruder", "glider")}  # fmt: skip
+    assert rows["sky", "broken"]["detected"] == 1 and rows["sky", "clear"]["detected"] == 0
+    assert rows["intruder", "glider"]["encounters"] == 2
+    assert report.sets[0].total["confirmed >= 2 km"] == 0.0  # first seen at 960 m

@@ -136,7 +136,22 @@ def load_sequence(folder: str | Path) -> GroundTruth:
         tuple(str(object_id) for object_id in ids), ranges[index], ttcs[index],
         folder / "img", tuple(files), np.arange(1, len(entries) + 1),
         np.full(len(boxes), np.nan), tuple(path.name for path in files), ignored,
+        _conditions(meta),
     )  # fmt: skip
+
+
+def _conditions(meta: dict) -> dict[str, str]:
+    """The sky, visibility (km) and intruder kind that ``meta.json`` names, where it does."""
+    conditions = {}
+    if isinstance(meta.get("sky"), str):
+        conditions["sky"] = meta["sky"]
+    visibility = meta.get("visibility_m")
+    if isinstance(visibility, int | float) and math.isfinite(visibility) and visibility > 0:
+        conditions["visibility"] = f"{visibility / 1000:g} km"
+    intruder = meta.get("intruder")
+    if isinstance(intruder, dict) and isinstance(intruder.get("kind"), str):
+        conditions["intruder"] = intruder["kind"]
+    return conditions
 
 
 def _number(value: object) -> float:

@@ -12,7 +12,11 @@ pairs (``MATCH`` and ``SWITCH``) and unpaired reports (``FP``) are what everythi
   one track has been paired with the object for :attr:`Rule.confirm_frames` consecutive frames
   (1: the first paired frame), and the object's range and time to collision there;
 - **false alarms**: reports paired with no object, per frame and per hour of the sequence;
-- **false tracks**: track ids never paired with any object.
+- **false tracks**: track ids never paired with any object;
+- **time to collision**: where a report paired with an object carries the track's estimate (see
+  :data:`~foveacl.evaluation.results.TTC_COLUMN`) and the object is within
+  :attr:`Rule.ttc_ranges`, the estimate's error relative to the true time to collision; paired
+  reports there without an estimate are counted apart.
 
 Objects not to be counted (ground truth's ``consider`` 0: distractors) take no part: a report on
 one of them and on no counted object is left out before anything is counted.
@@ -29,7 +33,7 @@ import numpy as np
 from foveacl.evaluation.aot import AotCounts, AotRule, aot_counts
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.matching import MATCH_IOU, grown_iou
-from foveacl.evaluation.results import COLUMNS
+from foveacl.evaluation.results import COLUMNS, TTC_COLUMN
 
 
 @dataclass(frozen=True)
@@ -44,10 +48,14 @@ class Rule:
         Consecutive frames one track must be paired with an object for its first detection.
     aot : AotRule
         The constants of the AOT metrics.
+    ttc_ranges : tuple of float
+        The ranges (m, inclusive) within which time-to-collision estimates are scored: the
+        issue's 500 to 1,000 m, where an avoidance manoeuvre is decided.
     """
 
     range_bin: float = 500.0
     confirm_frames: int = 1
+    ttc_ranges: tuple[float, float] = (500.0, 1000.0)
     aot: AotRule = field(default_factory=AotRule)
 
 
@@ -76,7 +84,10 @@ class SequenceEvaluation:
     """Everything one sequence contributes to the tables; counts add up over sequences.
 
     ``events`` is the motmetrics event table (a pandas DataFrame) for ``compute_many``;
-    ``range_bins`` maps a bin's lower edge (m) to (paired boxes, annotated boxes).
+    ``range_bins`` maps a bin's lower edge (m) to (paired boxes, annotated boxes);
+    ``ttc_errors`` holds the relative errors of the time-to-collision estimates paired within
+    :attr:`Rule.ttc_ranges`, ``ttc_missing`` the paired reports there without one;
+    ``conditions`` the sequence's (:attr:`GroundTruth.conditions`).
     """
 
     name: str
@@ -91,6 +102,9 @@ class SequenceEvaluation:
     range_bins: dict[float, tuple[int, int]]
     encounters: tuple[Encounter, ...]
     aot: AotCounts
+    ttc_errors: tuple[float, ...] = ()
+    ttc_missing: int = 0
+    conditions: dict[str, str] = field(default_factory=dict)
 
 
 def _by_frame(rows: np.ndarray, frames: int) -> list[np.ndarray]:
@@ -133,6 +147,7 @@ def evaluate_sequence(
         )
     }
     tracks = {int(track) for track in rows[:, 1]}
+    ttc_errors, ttc_missing = _ttc_errors(gt, rows, pairs, annotation, rule.ttc_ranges)
     bins: dict[float, list[int]] = {}
     for index in np.flatnonzero(np.isfinite(gt.range)):
         counts = bins.setdefault(math.floor(gt.range[index] / rule.range_bin) * rule.range_bin,
@@ -143,8 +158,35 @@ def evaluate_sequence(
         gt.name, gt.frames, gt.hours, accumulator.events, len(gt.boxes), len(rows),
         int((events["Type"] == "FP").sum()), len(tracks), len(tracks - set(paired.values())),
         {edge: (hits, total) for edge, (hits, total) in sorted(bins.items())},
-        _encounters(gt, paired, rule.confirm_frames), aot,
+        _encounters(gt, paired, rule.confirm_frames), aot, ttc_errors, ttc_missing,
+        dict(gt.conditions),
     )  # fmt: skip
+
+
+def _ttc_errors(
+    gt: GroundTruth,
+    rows: np.ndarray,
+    pairs: object,
+    annotation: dict[tuple[int, int], int],
+    ranges: tuple[float, float],
+) -> tuple[tuple[float, ...], int]:
+    """Relative errors of the paired reports' time-to-collision estimates where the object's
+    range is within ``ranges``, and the count of those paired reports without an estimate."""
+    estimate = {(int(r[0]), int(r[1])): float(r[TTC_COLUMN]) for r in rows}
+    errors, missing = [], 0
+    for frame, obj, track in zip(
+        pairs.index.get_level_values("FrameId"), pairs["OId"], pairs["HId"], strict=True
+    ):
+        index = annotation[int(frame), int(obj)]
+        truth = float(gt.time_to_collision[index])
+        if not (ranges[0] <= gt.range[index] <= ranges[1]) or not truth > 0:
+            continue
+        guess = estimate.get((int(frame), int(track)), -1.0)
+        if guess > 0:
+            errors.append((guess - truth) / truth)
+        else:
+            missing += 1
+    return tuple(errors), missing
 
 
 def _without_ignored(gt: GroundTruth, rows: np.ndarray) -> np.ndarray:

@@ -1,8 +1,10 @@
 """The report's PNG plots (matplotlib, no display needed): each function returns the PNG's bytes.
 
 - :func:`detection_rate_plot`: detection rate against range, one line per parameter set;
+- :func:`detection_rate_by_condition_plot`: the same, one line per set and value of a condition
+  (the visibility: the issue's curves per visibility);
 - :func:`first_detection_plot`: the first-detection range of every encounter, one marker per set;
-- :func:`tradeoff_plot`: false alarms per hour against the median first-detection range, one
+- :func:`tradeoff_plot`: false tracks per hour against the median first-detection range, one
   point per parameter set: the sweep's trade-off curve;
 - :func:`overlay_sheet`: a contact sheet of one sequence: the frame with the most reports whole,
   then crops around the intruder across the sequence, annotations in green, reports in red.
@@ -57,6 +59,34 @@ def detection_rate_plot(report: Report, range_bin: float) -> bytes:
     return _png(figure)
 
 
+def detection_rate_by_condition_plot(report: Report, range_bin: float, key: str) -> bytes:
+    """Detection rate per range bin, one line per parameter set and value of condition ``key``
+    (:attr:`~foveacl.evaluation.truth.GroundTruth.conditions`); empty axes when none names it."""
+    figure = Figure(figsize=(7, 4.5), layout="constrained")
+    axes = figure.subplots()
+    lines = 0
+    for s in report.sets:
+        parts = [o.evaluation for o in s.outcomes if o.evaluation is not None]
+        for value in sorted({p.conditions[key] for p in parts if key in p.conditions}):
+            bins: dict[float, list[int]] = {}
+            for part in (p for p in parts if p.conditions.get(key) == value):
+                for edge, (hits, total) in part.range_bins.items():
+                    counts = bins.setdefault(edge, [0, 0])
+                    counts[0] += hits
+                    counts[1] += total
+            edges = sorted(e for e, (_hits, total) in bins.items() if total)
+            if edges:
+                axes.plot([(e + range_bin / 2) / 1000 for e in edges],
+                          [bins[e][0] / bins[e][1] for e in edges], marker="o",
+                          label=f"{s.parameters.name}, {key} {value}")  # fmt: skip
+                lines += 1
+    axes.set(xlabel="range (km)", ylabel="detection rate", ylim=(-0.03, 1.03))
+    axes.set_title(f"Detection rate per {range_bin:g} m of range, by {key}")
+    axes.grid(alpha=0.3)
+    _legend(axes, lines)
+    return _png(figure)
+
+
 def first_detection_plot(report: Report) -> bytes:
     """First-detection range of every encounter, one marker series per set: hollow at the
     closest range for encounters it never detected; a grey dash at the range the object came
@@ -98,21 +128,21 @@ def _encounter_count(report: Report) -> int:
 
 
 def tradeoff_plot(report: Report) -> bytes:
-    """False alarms per hour against the median first-detection range, one point per set."""
+    """False tracks per hour against the median first-detection range, one point per set."""
     figure = Figure(figsize=(7, 4.5), layout="constrained")
     axes = figure.subplots()
     points = [
-        (s.total["FA/h"], s.total["first range (m)"], s.parameters.name)
+        (s.total["false tracks/h"], s.total["first range (m)"], s.parameters.name)
         for s in report.sets
         if s.total and not math.isnan(s.total["first range (m)"])
     ]
     if points:
         points.sort()
         axes.plot([p[0] for p in points], [p[1] for p in points], "o-")
-        for false_alarms, distance, name in points:
-            axes.annotate(name, (false_alarms, distance), fontsize="small",
+        for false_tracks, distance, name in points:
+            axes.annotate(name, (false_tracks, distance), fontsize="small",
                           xytext=(4, 4), textcoords="offset points")  # fmt: skip
-    axes.set(xlabel="false alarms per hour", ylabel="median first-detection range (m)")
+    axes.set(xlabel="false tracks per hour", ylabel="median first-detection range (m)")
     axes.set_title("Trade-off across the sweep: one point per parameter set")
     axes.grid(alpha=0.3)
     return _png(figure)

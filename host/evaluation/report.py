@@ -11,7 +11,12 @@ Layout of ``OUT``:
   first parameter set at the top level (``EDR``, ``HFAR``, ``AFDR``, ``FPPI``, their counts, EDR
   per horizon class, the ranking budget), the rules they were taken by, per flight its own, and
   in ``sets`` those of every set; a value over nothing is ``null``;
-- ``detection_rate_vs_range.png``, ``first_detection_range.png``, ``tradeoff.png``;
+- ``conditions.md``, ``conditions.csv`` (where the sequences name their sky, visibility or
+  intruder): per set and condition value, encounters, confirmations at 2 km and more, the median
+  first range and false tracks (:func:`~foveacl.evaluation.tables.condition_rows`);
+- ``detection_rate_vs_range.png``, ``detection_rate_by_visibility.png``,
+  ``first_detection_range.png``, ``tradeoff.png`` (false tracks per hour against the median
+  first range);
 - ``SET/metrics.md``, ``SET/metrics.csv``: one row per sequence and a ``total`` row;
 - ``SET/encounters.csv``: every encounter's first detection;
 - ``SET/params.json``: the parameters given to the detector;
@@ -31,8 +36,13 @@ from dataclasses import asdict
 from pathlib import Path
 
 from foveacl.evaluation.aot import AotRule, aot_summary
-from foveacl.evaluation.plots import detection_rate_plot, first_detection_plot, tradeoff_plot
-from foveacl.evaluation.tables import Report, SetReport
+from foveacl.evaluation.plots import (
+    detection_rate_by_condition_plot,
+    detection_rate_plot,
+    first_detection_plot,
+    tradeoff_plot,
+)
+from foveacl.evaluation.tables import Report, SetReport, condition_rows
 from foveacl.io.files import write_atomically
 from foveacl.io.outputs import Outputs
 
@@ -170,9 +180,18 @@ def write_report_files(
             json.dumps(aot_document(report, aot_rule or AotRule()), indent=1) + "\n"
         ).encode(),
         "detection_rate_vs_range.png": detection_rate_plot(report, range_bin),
+        "detection_rate_by_visibility.png": detection_rate_by_condition_plot(
+            report, range_bin, "visibility"
+        ),
         "first_detection_range.png": first_detection_plot(report),
         "tradeoff.png": tradeoff_plot(report),
     }
+    conditions = [row for s in report.sets for row in condition_rows(s)]
+    if conditions:
+        files["conditions.md"] = (
+            f"# Per sky, visibility and intruder\n\n{markdown_table(conditions)}"
+        ).encode()
+        files["conditions.csv"] = csv_table(conditions).encode()
     if report.failures:
         rows = [{"set": s, "sequence": q, "error": e} for s, q, e in report.failures]
         files["failures.csv"] = csv_table(rows).encode()

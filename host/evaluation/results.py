@@ -3,7 +3,9 @@ Airborne Object Tracking challenge's results file, all turned into MOTChallenge 
 
 A MOTChallenge line is ``frame,id,x,y,w,h[,conf[,...]]``: frame numbers from 1, the track id, the
 box's top-left corner and size in pixels and a confidence (1 when absent); further fields are
-ignored.  This is what ``detect_sequence`` returns and what the MOTChallenge benchmark takes.  An
+ignored but the eighth: where it is positive, the track's estimate of the time to collision in
+seconds (the 2D benchmark leaves that column, the 3D ``x``, at -1, and so do results without an
+estimate).  This is what ``detect_sequence`` returns and what the MOTChallenge benchmark takes.  An
 empty file is a result without a single report.
 
 An AOT results file (:mod:`foveacl.io.aotjson`) holds every flight's detections by image name;
@@ -27,7 +29,9 @@ from foveacl.evaluation.truth import GroundTruth
 from foveacl.io.aotjson import read_results
 
 COLUMNS = 10
-"""Rows are returned as ``frame, id, x, y, w, h, conf, -1, -1, -1``."""
+"""Rows are returned as ``frame, id, x, y, w, h, conf, ttc, -1, -1`` (``ttc`` -1: none)."""
+TTC_COLUMN = 7
+"""The column of a row's time-to-collision estimate (seconds; -1 or any value <= 0: none)."""
 
 
 def result_file(folder: str | Path, sequence: GroundTruth) -> Path:
@@ -44,7 +48,8 @@ def load_results(path: str | Path, frames: int) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        ``(N, 10)`` float64 rows ``frame, id, x, y, w, h, conf, -1, -1, -1``.
+        ``(N, 10)`` float64 rows ``frame, id, x, y, w, h, conf, ttc, -1, -1`` (``ttc``: see
+        :data:`TTC_COLUMN`).
 
     Raises
     ------
@@ -54,8 +59,14 @@ def load_results(path: str | Path, frames: int) -> np.ndarray:
         the message names the file and the line.
     """
     rows = [
-        [*values[:6], values[6] if len(values) > 6 else 1.0, -1.0, -1.0, -1.0]
-        for values in read_mot_rows(Path(path), frames, 7, "track")
+        [
+            *values[:6],
+            values[6] if len(values) > 6 else 1.0,
+            values[7] if len(values) > 7 and values[7] > 0 else -1.0,
+            -1.0,
+            -1.0,
+        ]
+        for values in read_mot_rows(Path(path), frames, 8, "track")
     ]
     return np.array(rows, dtype=np.float64).reshape(-1, COLUMNS)
 

@@ -4,6 +4,13 @@ The MOT columns are motmetrics' (``compute_many`` with its ``OVERALL`` row for t
 is given as the mean IoU of the paired grown boxes (1 - motmetrics' mean distance).  Counts add
 up over sequences, and the total's rates are taken from the summed counts; its first-detection
 range and time to collision are the medians over all encounters detected.
+
+The issue's targets have their own columns: ``confirmed >= 2 km`` (the share of encounters first
+confirmed at 2,000 m or more), ``false tracks/10k frames``, and ``TTC RMS`` (the root mean square of
+the time-to-collision estimates' relative errors between 500 and 1,000 m, with ``TTC scored`` the
+paired reports it is taken over and ``TTC missing`` those there without an estimate).
+:func:`condition_rows` gives the same per sky, visibility and intruder (the sequences'
+:attr:`~foveacl.evaluation.truth.GroundTruth.conditions`).
 """
 
 from __future__ import annotations
@@ -37,11 +44,16 @@ MOT_COLUMNS = {
 }
 """motmetrics' metric names and their column headers."""
 SUMMARY_COLUMNS = (
-    "MOTA", "IDF1", "precision", "recall", "FA/h", "false tracks/h", "encounters", "detected",
-    "first range (m)", "first TTC (s)", "EDR", "HFAR", "AFDR", "FPPI", "detector s", "job s",
+    "MOTA", "IDF1", "precision", "recall", "FA/h", "false tracks/h", "false tracks/10k frames",
+    "encounters", "detected", "confirmed >= 2 km", "first range (m)", "first TTC (s)", "TTC RMS",
+    "EDR", "HFAR", "AFDR", "FPPI", "detector s", "job s",
 )  # fmt: skip
 """The total row's columns that the summary shows for each parameter set."""
 TOTAL = "total"
+FAR_RANGE = 2000.0
+"""The range (m) at which the issue asks for a confirmation: 20 s at 100 m/s."""
+CONDITION_KEYS = ("sky", "visibility", "intruder")
+"""The conditions :func:`condition_rows` groups by, in this order."""
 
 
 @dataclass(frozen=True)
@@ -97,7 +109,6 @@ def _row(
 ) -> dict[str, object]:
     """One table row over ``parts`` (one sequence, or all of them for the total)."""
     encounters = [e for part in parts for e in part.encounters]
-    found = [e for e in encounters if e.detected]
     false_alarms = sum(p.false_alarms for p in parts)
     hours = sum(p.hours for p in parts)
     frames = sum(p.frames for p in parts)
@@ -111,10 +122,12 @@ def _row(
     row["tracks"] = sum(p.tracks for p in parts)
     row["false tracks"] = sum(p.false_tracks for p in parts)
     row["false tracks/h"] = _ratio(row["false tracks"], hours)
-    row["encounters"] = len(encounters)
-    row["detected"] = len(found)
-    row["first range (m)"] = _median([e.first_range for e in found])
-    row["first TTC (s)"] = _median([e.first_ttc for e in found])
+    row["false tracks/10k frames"] = _ratio(1e4 * row["false tracks"], frames)
+    row.update(_encounter_columns(encounters))
+    ttc_errors = np.array([error for p in parts for error in p.ttc_errors])
+    row["TTC RMS"] = float(np.sqrt(np.mean(ttc_errors**2))) if len(ttc_errors) else math.nan
+    row["TTC scored"] = len(ttc_errors)
+    row["TTC missing"] = sum(p.ttc_missing for p in parts)
     for edge in bins:
         hits, total = (sum(p.range_bins.get(edge, (0, 0))[k] for p in parts) for k in (0, 1))
         row[_bin_header(edge, width)] = _ratio(hits, total)
@@ -123,6 +136,46 @@ def _row(
     row["detector s"] = sum(o.detector_seconds for o in outcomes)
     row["job s"] = sum(o.seconds for o in outcomes)
     return row
+
+
+def _encounter_columns(encounters: Sequence[Encounter]) -> dict[str, object]:
+    """Encounters, those detected, the share confirmed at :data:`FAR_RANGE` or more, and the
+    median first range and time to collision of those detected."""
+    found = [e for e in encounters if e.detected]
+    return {
+        "encounters": len(encounters),
+        "detected": len(found),
+        "confirmed >= 2 km": _ratio(sum(e.first_range >= FAR_RANGE for e in found),
+                                    len(encounters)),
+        "first range (m)": _median([e.first_range for e in found]),
+        "first TTC (s)": _median([e.first_ttc for e in found]),
+    }  # fmt: skip
+
+
+def condition_rows(report: SetReport) -> list[dict[str, object]]:
+    """Per sky, visibility and intruder value of the set's sequences: sequences, frames, the
+    encounter columns, false tracks and their rates; none when no sequence names a condition."""
+    parts = [o.evaluation for o in report.outcomes if o.evaluation is not None]
+    rows = []
+    for key in CONDITION_KEYS:
+        values = sorted({p.conditions[key] for p in parts if key in p.conditions})
+        for value in values:
+            mine = [p for p in parts if p.conditions.get(key) == value]
+            frames = sum(p.frames for p in mine)
+            false_tracks = sum(p.false_tracks for p in mine)
+            row: dict[str, object] = {
+                "set": report.parameters.name,
+                "condition": key,
+                "value": value,
+                "sequences": len(mine),
+                "frames": frames,
+            }
+            row.update(_encounter_columns([e for p in mine for e in p.encounters]))
+            row["false tracks"] = false_tracks
+            row["false tracks/h"] = _ratio(false_tracks, sum(p.hours for p in mine))
+            row["false tracks/10k frames"] = _ratio(1e4 * false_tracks, frames)
+            rows.append(row)  # fmt: skip
+    return rows
 
 
 def _mot_metrics(parts: Sequence[SequenceEvaluation]) -> dict[str, dict[str, float]]:

@@ -66,6 +66,10 @@ class GroundTruth:
         ``(K, 5)`` float64 rows ``frame, x, y, w, h`` of objects not to be counted (MOTChallenge's
         ``consider`` 0: the simulator's distractors, a far crossing aircraft or a bird).  A report
         on one is neither a detection of the intruder nor a false alarm: it is left out.
+    conditions : dict of str to str
+        What the sequence was taken in, for the per-condition tables: our folders' ``meta.json``
+        ``sky``, ``visibility`` (from ``visibility_m``, in km) and ``intruder`` (its ``kind``)
+        where given; empty for AOT.
     """
 
     name: str
@@ -84,6 +88,7 @@ class GroundTruth:
     horizon: np.ndarray
     image_names: tuple[str, ...]
     ignored: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 5)))
+    conditions: dict[str, str] = dataclasses.field(default_factory=dict)
 
     @property
     def hours(self) -> float:
