@@ -43,7 +43,14 @@ def test_the_intruder_is_confirmed_and_followed(encounter, detector):
     folder, truth = encounter
     result = detect_sequence(folder / "img", detector=detector)
     assert result.frames == 40 and result.skipped == [] and result.fps == 20.0
-    assert result.rows.shape[1] == 10 and (result.rows[:, 7:] == -1).all()
+    assert result.rows.shape[1] == 10 and (result.rows[:, 8:] == -1).all()
+    ttc = result.rows[:, 7]  # the track's time to collision, -1 while it has none
+    assert ((ttc == -1) | (ttc > 0)).all()
+    estimates = {t.frame: t.time_to_collision for t in result.tracks}
+    for frame, value in zip(result.rows[:, 0], ttc, strict=True):
+        assert value == pytest.approx(estimates[frame]) or (
+            value == -1 and not estimates[frame] > 0
+        )
     ids = set(result.rows[:, 1].astype(int))
     assert ids == {1}, f"expected one confirmed track, got {ids}"
     assert result.rows[0, 0] <= 8  # confirmed within 8 frames (4 of 6 needed)
