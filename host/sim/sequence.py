@@ -23,101 +23,25 @@ from __future__ import annotations
 import functools
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import cv2
 import numpy as np
 
 from foveacl.errors import InputValueError
-from foveacl.sim.aircraft import SPAN, coverage
-from foveacl.sim.geometry import Encounter
+from foveacl.sim.aircraft import SPAN, airframe_axes, coverage
+from foveacl.sim.camera import Camera, rotation
+from foveacl.sim.ownship import shake
+from foveacl.sim.physical import render_physical
+from foveacl.sim.scenario import Scenario
 from foveacl.sim.sky import SUN, Sky
+
+__all__ = ["COVERED", "Camera", "Scenario", "render", "rotation"]
 
 COVERED = 0.05
 """Coverage from which a pixel counts in the ground-truth box: the airframe's visible extent, so
 that a head-on intruder's thin wing counts (11 m at 2000 m: about 6 pixels across)."""
-
-
-@dataclass(frozen=True)
-class Camera:
-    """A forward-looking pinhole camera."""
-
-    width: int = 960
-    height: int = 1280
-    deg_per_px: float = 0.05
-
-    @property
-    def focal(self) -> float:
-        """Focal length in pixels."""
-        return 1.0 / math.tan(math.radians(self.deg_per_px))
-
-    @functools.cached_property
-    def _pixel_rays(self) -> np.ndarray:
-        """Unit directions of every pixel centre in camera axes, (H * W, 3)."""
-        u = np.arange(self.width, dtype=np.float32) + 0.5
-        v = np.arange(self.height, dtype=np.float32) + 0.5
-        uu, vv = np.meshgrid(u, v)
-        return self.unproject(uu, vv, np.eye(3, dtype=np.float32))
-
-    def rays(self, attitude: np.ndarray) -> np.ndarray:
-        """Unit directions (H, W, 3) in world axes of every pixel centre."""
-        rotated = self._pixel_rays @ attitude.astype(np.float32)
-        return rotated.reshape(self.height, self.width, 3)
-
-    def unproject(self, u: np.ndarray, v: np.ndarray, attitude: np.ndarray) -> np.ndarray:
-        camera = np.stack(
-            [np.full(np.shape(u), self.focal, np.float32), u - self.width / 2,
-             self.height / 2 - v], axis=-1,
-        ).reshape(-1, 3)  # fmt: skip
-        camera /= np.linalg.norm(camera, axis=1, keepdims=True)
-        return camera @ attitude  # camera axes to world axes
-
-    def project(self, point: np.ndarray, attitude: np.ndarray) -> tuple[float, float]:
-        """Pixel coordinates (u, v) of a world point in front of the camera."""
-        x, y, z = attitude @ point
-        return self.width / 2 + self.focal * y / x, self.height / 2 - self.focal * z / x
-
-
-def rotation(yaw: float, pitch: float, roll: float) -> np.ndarray:
-    """World-to-camera rotation for small attitude angles in degrees."""
-    y, p, r = (math.radians(a) for a in (yaw, pitch, roll))
-    rz = np.array([[math.cos(y), math.sin(y), 0], [-math.sin(y), math.cos(y), 0], [0, 0, 1]])
-    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
-    rx = np.array([[1, 0, 0], [0, math.cos(r), math.sin(r)], [0, -math.sin(r), math.cos(r)]])
-    return rx @ ry @ rz
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """Everything that defines a sequence."""
-
-    encounter: Encounter
-    sky: str = "cumulus"
-    seed: int = 0
-    camera: Camera = Camera()
-    fps: float = 20.0
-    frames: int | None = None
-    end_range: float = 450.0
-    terrain: bool = False
-    jpeg_quality: int | None = None
-
-    @property
-    def frame_count(self) -> int:
-        if self.frames is not None:
-            return self.frames
-        # enough frames that the last one is at or inside end_range
-        return math.ceil(self.encounter.duration_to(self.end_range) * self.fps - 1e-9) + 1
-
-
-def _shake(rng: np.random.Generator, frames: int, fps: float) -> np.ndarray:
-    """Yaw, pitch, roll per frame (degrees): Ornstein-Uhlenbeck, tau 0.5 s, sigma 0.03 deg."""
-    tau, sigma = 0.5, 0.03
-    decay = math.exp(-1.0 / (fps * tau))
-    attitude = np.zeros((frames, 3))
-    for k in range(1, frames):
-        attitude[k] = decay * attitude[k - 1] + sigma * math.sqrt(1 - decay**2) * rng.normal(size=3)
-    return attitude
 
 
 def render(scenario: Scenario, out: str | Path) -> dict:
@@ -134,18 +58,20 @@ def render(scenario: Scenario, out: str | Path) -> dict:
     out = Path(out)
     (out / "img").mkdir(parents=True, exist_ok=True)
     (out / "gt").mkdir(parents=True, exist_ok=True)
+    if scenario.physics is not None:
+        return render_physical(scenario, out)
     camera, encounter = scenario.camera, scenario.encounter
     rng = np.random.default_rng(scenario.seed)
     half_w = camera.width * camera.deg_per_px / 2
     half_h = camera.height * camera.deg_per_px / 2
     sky = Sky(scenario.sky, (-half_w, half_w), (-half_h, half_h), scenario.seed, scenario.terrain)
-    attitudes = _shake(rng, scenario.frame_count, scenario.fps)
+    attitudes = shake(rng, scenario.frame_count, scenario.fps)
     yy, xx = np.mgrid[: camera.height, : camera.width]
     radius = np.hypot(xx - camera.width / 2, yy - camera.height / 2) / np.hypot(
         camera.width / 2, camera.height / 2
     )
     vignette = np.cos(np.arctan(0.6 * radius)) ** 4
-    velocity = encounter.intruder_velocity()
+    axes = airframe_axes(encounter.intruder_velocity())
     lit = float(np.clip(SUN @ -encounter.bearing, 0, 1))  # the sun on the side we see
     contrast = 0.45 + 0.9 * lit  # below 1: a dark silhouette; above: a bright one
     frames, gt_rows = [], []
@@ -164,7 +90,7 @@ def render(scenario: Scenario, out: str | Path) -> dict:
             y1 = min(int(v + reach) + 1, camera.height)
             if x1 > x0 and y1 > y0:  # some of the intruder is in view
                 unproject = functools.partial(camera.unproject, attitude=attitude)
-                cover = coverage(position, velocity, unproject, (x0, y0, x1, y1))
+                cover = coverage(position, axes, unproject, (x0, y0, x1, y1))
                 patch = image[y0:y1, x0:x1]
                 shaded = np.minimum(patch * contrast, 255.0)
                 image[y0:y1, x0:x1] = patch * (1 - cover) + shaded * cover
