@@ -109,7 +109,7 @@ def apply(
         gray={name: value for name, value in operands.items() if kinds[name] == "g"},
         binary={name: value for name, value in operands.items() if kinds[name] == "b"},
     )
-    result = target(out, resolved, BATCH_KINDS[element.target])
+    result = target(out, resolved, BATCH_KINDS[element.target], flags)
     foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
     status = execute(
         element,

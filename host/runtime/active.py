@@ -31,15 +31,10 @@ class FoveaList:
 
     def __init__(self, device: DeviceContext, indices: np.ndarray) -> None:
         self.indices = np.ascontiguousarray(indices, dtype=np.uint32)
-        self.buffer = (
-            cl.Buffer(
-                device.context,
-                cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR,
-                hostbuf=self.indices,
-            )
-            if len(self.indices)
-            else None
-        )
+        self.buffer = device.allocate(self.indices.nbytes) if len(self.indices) else None
+        if self.buffer is not None:  # written before the launch that reads it, on its queue
+            cl.enqueue_copy(device.queue, self.buffer, self.indices, is_blocking=False)
+            device.hold(self.indices, self.buffer)
 
     def __len__(self) -> int:
         return len(self.indices)

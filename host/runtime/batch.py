@@ -5,8 +5,9 @@ foveas packed 128 bits a row (2 KiB each: row = 4 little-endian uint32 words, wo
 column 32k + b).  Ops accept and return batches, so chains of ops never leave the device;
 ``to_numpy()`` waits for the device and copies back.
 
-A batch holds its device memory until :meth:`~_Batch.release` (or the end of a ``with`` block,
-or garbage collection); any use after ``release()`` raises
+A batch holds its device memory, a block of the device's memory pool
+(:meth:`~foveacl.runtime.device.DeviceContext.allocate`), until :meth:`~_Batch.release` (or the
+end of a ``with`` block, or garbage collection); any use after ``release()`` raises
 :class:`~foveacl.errors.InputValueError`.  Release through the batch, never through
 ``batch.buffer.release()``: pyopencl cannot tell a released buffer from a live one.
 
@@ -36,7 +37,7 @@ class _Batch:
 
     fovea_bytes: int
 
-    def __init__(self, device: DeviceContext, buffer: cl.Buffer, count: int) -> None:
+    def __init__(self, device: DeviceContext, buffer: cl.MemoryObjectHolder, count: int) -> None:
         count = _fovea_count(count)
         if buffer.size < count * self.fovea_bytes:
             raise InputValueError(
@@ -44,7 +45,7 @@ class _Batch:
                 f"{self.fovea_bytes} bytes"
             )
         self.device = device
-        self._buffer: cl.Buffer | None = buffer
+        self._buffer: cl.MemoryObjectHolder | None = buffer
         self.count = count
 
     def __len__(self) -> int:
@@ -55,7 +56,7 @@ class _Batch:
         return f"{type(self).__name__}(count={self.count}, device={self.device.label}{released})"
 
     @property
-    def buffer(self) -> cl.Buffer:
+    def buffer(self) -> cl.MemoryObjectHolder:
         """The device memory of the foveas.
 
         Raises
@@ -79,10 +80,11 @@ class _Batch:
         return self._buffer is None
 
     def release(self) -> None:
-        """Give the device memory back; any later use of the batch raises InputValueError.
+        """Give the device memory back to its pool; any later use of the batch raises
+        InputValueError.
 
-        Commands already enqueued that use the batch still complete: the device keeps their
-        memory until they are done.  Releasing twice is allowed.
+        Commands already enqueued that use the batch still complete: the pool gets the memory
+        back once they are done.  Releasing twice is allowed.
         """
         self._buffer = None
 
@@ -100,20 +102,17 @@ class _Batch:
     @classmethod
     def zeros(cls, count: int, device: DeviceContext | None = None) -> _Batch:
         """A cleared batch (all zero: black binary foveas, zero gray pixels), as a fresh slot."""
-        batch = cls._allocate(count, device)
-        # a copy rather than clEnqueueFillBuffer: Oclgrind 21.10's uninitialised-value checker does
-        # not see fills, and would report every later read of the slot
-        zeros = np.zeros(count * cls.fovea_bytes, np.uint8)
-        cl.enqueue_copy(batch.device.queue, batch.buffer, zeros, is_blocking=False)
-        batch.device.hold(zeros)
-        return batch
-
-    @classmethod
-    def _allocate(cls, count: int, device: DeviceContext | None):
         count = _fovea_count(count)
         device = device or default_device()
-        buffer = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, count * cls.fovea_bytes)
-        return cls(device, buffer, count)
+        return cls(device, device.allocate_cleared(count * cls.fovea_bytes), count)
+
+    @classmethod
+    def empty(cls, count: int, device: DeviceContext | None = None) -> _Batch:
+        """An uninitialised batch of ``count`` foveas from the device's memory pool, to be
+        written by an op."""
+        count = _fovea_count(count)
+        device = device or default_device()
+        return cls(device, device.allocate(count * cls.fovea_bytes), count)
 
 
 def _fovea_count(count: object) -> int:
@@ -125,11 +124,6 @@ class GrayBatch(_Batch):
     """N gray foveas of 128x128 float32 pixels on one device."""
 
     fovea_bytes = GRAY_FOVEA_BYTES
-
-    @classmethod
-    def empty(cls, count: int, device: DeviceContext | None = None) -> GrayBatch:
-        """An uninitialised batch of ``count`` foveas, to be written by an op."""
-        return cls._allocate(count, device)
 
     @classmethod
     def from_numpy(cls, x: np.ndarray, device: DeviceContext | None = None) -> GrayBatch:
@@ -177,10 +171,9 @@ class BinaryBatch(_Batch):
     def upload_checked(cls, pixels: np.ndarray, device: DeviceContext | None) -> BinaryBatch:
         """Pack pixels that :func:`foveacl.runtime.checks.binary_array` has already checked."""
         device = device or default_device()
-        staging = cl.Buffer(
-            device.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pixels
-        )
-        batch = cls._allocate(len(pixels), device)
+        staging = device.allocate(pixels.nbytes)
+        cl.enqueue_copy(device.queue, staging, pixels)
+        batch = cls.empty(len(pixels), device)
         launch(device, ("binary/pack.cl", "binary_pack"), batch.count, staging, batch.buffer)
         return batch
 
@@ -192,7 +185,7 @@ class BinaryBatch(_Batch):
                 f"words: expected uint32 of shape (N, {FOVEA}, {BINARY_WORDS_PER_ROW}), got "
                 f"{words.dtype} {words.shape}"
             )
-        batch = cls._allocate(len(words), device)
+        batch = cls.empty(len(words), device)
         cl.enqueue_copy(batch.device.queue, batch.buffer, np.ascontiguousarray(words))
         return batch
 
@@ -206,7 +199,7 @@ class BinaryBatch(_Batch):
     def to_numpy(self) -> np.ndarray:
         """Unpack on the device, wait, and return bool (N, 128, 128)."""
         device = self.device
-        staging = cl.Buffer(device.context, cl.mem_flags.WRITE_ONLY, self.count * FOVEA * FOVEA)
+        staging = device.allocate(self.count * FOVEA * FOVEA)
         launch(device, ("binary/unpack.cl", "binary_unpack"), self.count, self.buffer, staging)
         out = np.empty((self.count, FOVEA, FOVEA), np.uint8)
         with device.blocking_transfer():

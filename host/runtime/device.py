@@ -28,7 +28,9 @@ import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
+import numpy as np
 import pyopencl as cl
+import pyopencl.tools
 
 from foveacl.errors import InputValueError, NoOpenCLPlatformError
 from foveacl.runtime.kernel_cache import KernelCache, device_defines
@@ -77,6 +79,9 @@ class DeviceContext:
     retain_buffers : bool
         Never release a buffer that a command used.  Set for Oclgrind, whose shadow memory
         keeps stale "uninitialised" state in reused allocations and then reports false errors.
+    pool : pyopencl.tools.MemoryPool or None
+        The queue's device memory pool (:meth:`allocate`); None where buffers are never reused
+        (Oclgrind).
     work_items : int
         Work-items per fovea of the PE kernels launched here (:func:`pe_work_items`).
     number : int
@@ -91,6 +96,7 @@ class DeviceContext:
     retain_buffers: bool = False
     work_items: int = 1
     number: int = field(default_factory=lambda: next(_context_numbers))
+    pool: cl.tools.MemoryPool | None = field(default=None, repr=False)
     _in_flight: list = field(default_factory=list, repr=False)
     _held_lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
     _thread: threading.local = field(default_factory=threading.local, repr=False)
@@ -111,15 +117,46 @@ class DeviceContext:
         """A one-word buffer for the flags argument of kernels built without status lines."""
         return cl.Buffer(self.context, cl.mem_flags.READ_WRITE, 4)
 
+    def allocate(self, nbytes: int) -> cl.MemoryObjectHolder:
+        """Device memory of at least ``nbytes``, uninitialised, from this queue's pool; to be
+        first used by a command of this queue.
+
+        A pooled block goes back to its pool as soon as its last reference is dropped, commands
+        of its own queue still pending or not: the queue is in order, so the block's next user
+        there runs after them.  A command of another queue makes that queue :meth:`hold` the
+        block until it is done, so no block is handed out while another queue still uses it.
+        Without a pool (Oclgrind) every call allocates a fresh buffer.
+        """
+        if self.pool is None:
+            return cl.Buffer(self.context, cl.mem_flags.READ_WRITE, nbytes)
+        block = self.pool.allocate(nbytes)
+        block.home_queue = self.queue
+        return block
+
+    def allocate_cleared(self, nbytes: int) -> cl.MemoryObjectHolder:
+        """:meth:`allocate`, then cleared to zero on this queue (not waited for)."""
+        buffer = self.allocate(nbytes)
+        if self.pool is None:
+            # a copy rather than clEnqueueFillBuffer: Oclgrind 21.10's uninitialised-value
+            # checker does not see fills, and would report every later read of the memory
+            zeros = np.zeros(nbytes, np.uint8)
+            cl.enqueue_copy(self.queue, buffer, zeros, is_blocking=False)
+            self.hold(zeros)
+        else:
+            cl.enqueue_fill_buffer(self.queue, buffer, np.uint8(0), 0, nbytes)
+        self.hold(buffer)
+        return buffer
+
     def with_queue(self) -> DeviceContext:
         """Another in-order queue on the same context, sharing the built kernels: a fovea unit of
         its own (the paper's units run in separate clock domains)."""
         queue = cl.CommandQueue(
             self.context, properties=cl.command_queue_properties.PROFILING_ENABLE
         )
+        pool = None if self.pool is None else _pool(queue)
         unit = DeviceContext(
             self.context, self.device, queue, self.kernels, retain_buffers=self.retain_buffers,
-            work_items=self.work_items, number=self.number,
+            work_items=self.work_items, number=self.number, pool=pool,
         )  # fmt: skip
         if self.retain_buffers:  # buffers outlive the unit too: Oclgrind's shadow memory
             unit._in_flight, unit._held_lock = self._in_flight, self._held_lock
@@ -131,7 +168,13 @@ class DeviceContext:
         if work_items not in (1, 2, 4, 8, 16, 32, 64, 128):
             raise InputValueError(f"work_items: 1 or a power of two to 128, got {work_items}")
         unit = DeviceContext(
-            self.context, self.device, self.queue, self.kernels, self.retain_buffers, work_items
+            self.context,
+            self.device,
+            self.queue,
+            self.kernels,
+            self.retain_buffers,
+            work_items,
+            pool=self.pool,
         )
         unit._in_flight = self._in_flight
         return unit
@@ -146,8 +189,11 @@ class DeviceContext:
 
         OpenCL lets a host release a buffer that queued commands still use, but not every
         implementation defers the free (Oclgrind 21.10 does not); holding a reference here makes
-        the host safe on all of them.
+        the host safe on all of them.  Blocks of this queue's own pool are not held
+        (:meth:`allocate`): the in-order queue orders their reuse.
         """
+        queue = self.queue
+        objects = [o for o in objects if getattr(o, "home_queue", None) is not queue]
         with self._held_lock:
             self._in_flight.extend(objects)
             too_many = len(self._in_flight) > MAX_HELD
@@ -238,7 +284,13 @@ def _open(device: cl.Device) -> DeviceContext:
         kernels,
         retain_buffers=simulator,
         work_items=pe_work_items(device),
+        pool=None if simulator else _pool(queue),
     )
+
+
+def _pool(queue: cl.CommandQueue) -> cl.tools.MemoryPool:
+    """A device memory pool of ``queue``'s own (:meth:`DeviceContext.allocate`)."""
+    return cl.tools.MemoryPool(cl.tools.ImmediateAllocator(queue))
 
 
 def pe_work_items(device: cl.Device) -> int:

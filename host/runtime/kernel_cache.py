@@ -6,7 +6,8 @@ The sources live in ``kernels/`` of a checkout and are installed as the package 
 processes.  Kernels are handed out as reusable ``cl.Kernel`` objects, one set per thread: setting
 a kernel's arguments and enqueueing it are two calls, and ``clSetKernelArg`` is the one OpenCL call
 that is not thread-safe, so two threads sharing a ``cl.Kernel`` could launch each other's
-arguments.  Builds are serialised by a lock; the built programs are shared.
+arguments.  A thread's kernels keep the scalars last set (:meth:`KernelCache.set_args`).  Builds
+are serialised by a lock; the built programs are shared.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import warnings
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import pyopencl as cl
 
 from foveacl.errors import KernelBuildError
@@ -136,6 +138,23 @@ class KernelCache:
         if key not in kernels:
             kernels[key] = cl.Kernel(self.program(kernel_file, defines, prelude), name)
         return kernels[key]
+
+    def set_args(self, kernel: cl.Kernel, args: list[cl.MemoryObjectHolder | np.generic]) -> None:
+        """Set the arguments of one of this thread's kernels for its next enqueue.
+
+        Memory arguments are set every time; a scalar only when its bits differ from what this
+        thread last set at its position (``clSetKernelArg`` of a scalar costs about 10 us on
+        PoCL, forty times a buffer's), so a kernel launched again with the same immediates pays
+        for its buffers alone.
+        """
+        scalars = self._per_thread.__dict__.setdefault("scalars", {}).setdefault(id(kernel), {})
+        for index, value in enumerate(args):
+            if isinstance(value, np.generic):
+                bits = value.tobytes()
+                if scalars.get(index) == bits:
+                    continue
+                scalars[index] = bits
+            kernel.set_arg(index, value)
 
     def work_group_width(self, kernel: cl.Kernel) -> int:
         """The work-items per work-group ``kernel`` requires (its ``reqd_work_group_size``)."""

@@ -26,7 +26,7 @@ def launch(
     device: DeviceContext,
     kernel: KernelName,
     count: int,
-    *args: cl.Buffer | float | int,
+    *args: cl.MemoryObjectHolder | float | int,
     defines: tuple[str, ...] = (),
     active: FoveaList | None = None,
     prelude: str = "",
@@ -63,14 +63,14 @@ def launch(
         defines, args, count = (*defines, FOVEA_LIST_DEFINE), (*args, active.buffer), len(active)
     knl = device.kernels.kernel(kernel[0], kernel[1], defines, prelude)
     width = device.kernels.work_group_width(knl)
-    knl.set_args(*[_kernel_arg(a) for a in args])
+    device.kernels.set_args(knl, [_kernel_arg(a) for a in args])
     event = cl.enqueue_nd_range_kernel(device.queue, knl, (count * width,), (width,))
     device.hold(*args)
     device.log_launch(kernel[1], event)
     return event
 
 
-def _kernel_arg(value: cl.Buffer | float | int) -> cl.Buffer | np.generic:
+def _kernel_arg(value: cl.MemoryObjectHolder | float | int) -> cl.MemoryObjectHolder | np.generic:
     if type(value) is float:
         return np.float32(value)
     if type(value) is int:

@@ -157,17 +157,20 @@ def target(
     out: GrayBatch | BinaryBatch | None,
     operands: Operands,
     kind: type[GrayBatch] | type[BinaryBatch],
+    flags: bool = False,
 ) -> GrayBatch | BinaryBatch:
-    """The batch an op writes: ``out`` (checked), or a fresh one.
+    """The batch an op writes: ``out`` (checked), or a fresh one from the device's memory pool.
 
-    A fresh binary target is cleared (all black), as a BRAM slot before its first write, so the
-    change flag of an op into a fresh target says whether the result has any white pixel.  Passing
-    ``out`` makes the op return ``out`` itself rather than a numpy copy.
+    A fresh target is left uninitialised, except where ``flags`` asks for the status lines of a
+    binary result: then it is cleared (all black), as a BRAM slot before its first write, so the
+    change flag of an op into a fresh target says whether the result has any white pixel (an op
+    without flags never reads its target).  Passing ``out`` makes the op return ``out`` itself
+    rather than a numpy copy.
     """
     if out is None:
-        if kind is BinaryBatch:
+        if kind is BinaryBatch and flags:
             return BinaryBatch.zeros(operands.count, operands.device)
-        return GrayBatch.empty(operands.count, operands.device)
+        return kind.empty(operands.count, operands.device)
     if not isinstance(out, kind):
         raise InputTypeError(f"out: expected a {kind.__name__}, got {type(out).__name__}")
     out.check_usable()

@@ -70,13 +70,9 @@ class StatusLines:
         if not enabled:
             self.buffer = device.unused_flags_buffer
         elif partial:  # foveas left out of the launch read as all-false
-            self.buffer = cl.Buffer(
-                device.context,
-                cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
-                hostbuf=np.zeros(count, np.uint32),
-            )
+            self.buffer = device.allocate_cleared(4 * count)
         else:
-            self.buffer = cl.Buffer(device.context, cl.mem_flags.READ_WRITE, 4 * count)
+            self.buffer = device.allocate(4 * count)
 
     @property
     def defines(self) -> tuple[str, ...]:
