@@ -114,8 +114,11 @@ class DeviceContext:
 
     @functools.cached_property
     def unused_flags_buffer(self) -> cl.Buffer:
-        """A one-word buffer for the flags argument of kernels built without status lines."""
-        return cl.Buffer(self.context, cl.mem_flags.READ_WRITE, 4)
+        """A one-word buffer for the flags argument of kernels built without status lines; it
+        lives as long as this queue, so launches need not :meth:`hold` it."""
+        buffer = cl.Buffer(self.context, cl.mem_flags.READ_WRITE, 4)
+        buffer.home_queue = self.queue
+        return buffer
 
     def allocate(self, nbytes: int) -> cl.MemoryObjectHolder:
         """Device memory of at least ``nbytes``, uninitialised, from this queue's pool; to be
@@ -193,7 +196,13 @@ class DeviceContext:
         (:meth:`allocate`): the in-order queue orders their reuse.
         """
         queue = self.queue
-        objects = [o for o in objects if getattr(o, "home_queue", None) is not queue]
+        objects = [
+            o
+            for o in objects
+            if not isinstance(o, (float, int)) and getattr(o, "home_queue", None) is not queue
+        ]
+        if not objects:
+            return
         with self._held_lock:
             self._in_flight.extend(objects)
             too_many = len(self._in_flight) > MAX_HELD

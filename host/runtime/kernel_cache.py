@@ -139,21 +139,24 @@ class KernelCache:
             kernels[key] = cl.Kernel(self.program(kernel_file, defines, prelude), name)
         return kernels[key]
 
-    def set_args(self, kernel: cl.Kernel, args: list[cl.MemoryObjectHolder | np.generic]) -> None:
-        """Set the arguments of one of this thread's kernels for its next enqueue.
+    def set_args(self, kernel: cl.Kernel, args: tuple[cl.MemoryObjectHolder | float | int]) -> None:
+        """Set the arguments of one of this thread's kernels for its next enqueue: memory
+        objects, and Python floats (as float32) or ints (as int32).
 
-        Memory arguments are set every time; a scalar only when its bits differ from what this
-        thread last set at its position (``clSetKernelArg`` of a scalar costs about 10 us on
-        PoCL, forty times a buffer's), so a kernel launched again with the same immediates pays
-        for its buffers alone.
+        Memory arguments are set every time; a scalar only when it differs (in its bits) from
+        what this thread last set at its position: ``clSetKernelArg`` of a scalar costs about
+        10 us on PoCL, forty times a buffer's, so a kernel launched again with the same
+        immediates pays for its buffers alone.
         """
         scalars = self._per_thread.__dict__.setdefault("scalars", {}).setdefault(id(kernel), {})
         for index, value in enumerate(args):
-            if isinstance(value, np.generic):
-                bits = value.tobytes()
-                if scalars.get(index) == bits:
+            kind = type(value)
+            if kind is float or kind is int:
+                key = value.hex() if kind is float else value  # hex: -0.0 is not 0.0
+                if scalars.get(index) == key:
                     continue
-                scalars[index] = bits
+                scalars[index] = key
+                value = np.float32(value) if kind is float else np.int32(value)
             kernel.set_arg(index, value)
 
     def work_group_width(self, kernel: cl.Kernel) -> int:

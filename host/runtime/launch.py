@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pyopencl as cl
 
 from foveacl.runtime.active import FOVEA_LIST_DEFINE, FoveaList
@@ -63,16 +62,8 @@ def launch(
         defines, args, count = (*defines, FOVEA_LIST_DEFINE), (*args, active.buffer), len(active)
     knl = device.kernels.kernel(kernel[0], kernel[1], defines, prelude)
     width = device.kernels.work_group_width(knl)
-    device.kernels.set_args(knl, [_kernel_arg(a) for a in args])
+    device.kernels.set_args(knl, args)
     event = cl.enqueue_nd_range_kernel(device.queue, knl, (count * width,), (width,))
     device.hold(*args)
     device.log_launch(kernel[1], event)
     return event
-
-
-def _kernel_arg(value: cl.MemoryObjectHolder | float | int) -> cl.MemoryObjectHolder | np.generic:
-    if type(value) is float:
-        return np.float32(value)
-    if type(value) is int:
-        return np.int32(value)
-    return value
