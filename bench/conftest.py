@@ -28,7 +28,17 @@ def device():
     return default_device()
 
 
+LAST = ("test_api_bench", "test_devices_bench")
+"""The modules that open other runtimes than the default device (and pyclesperanto), in order."""
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The per-device benchmarks last: OpenCV's and the default device's numbers are taken before
-    the other OpenCL runtimes start their worker threads."""
-    items.sort(key=lambda item: item.module.__name__.endswith("test_devices_bench"))
+    """The benchmarks of several runtimes last: OpenCV's and the default device's numbers are
+    taken before the other OpenCL runtimes start their worker threads."""
+    items.sort(key=_run_order)
+
+
+def _run_order(item: pytest.Item) -> int:
+    """0 for a module of the default device alone, else 1 + its place in :data:`LAST`."""
+    name = item.module.__name__.rsplit(".", 1)[-1]
+    return 1 + LAST.index(name) if name in LAST else 0
