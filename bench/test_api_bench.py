@@ -193,9 +193,10 @@ def test_one_fovea_bare_enqueue(benchmark, op):
     device = open_device(FORM_DEVICES[0])
     source, target = _operands(op, 1, FORM_DEVICES[0])
     element = REGISTRY[op]
-    kernel = device.kernels.kernel(element.kernel_file, element.kernel)
-    args = (source.buffer, source.buffer, target.buffer, device.unused_flags_buffer, 0.0)
-    device.kernels.set_args(kernel, args)
+    kernel = cl.Kernel(device.kernels.program(element.kernel_file), element.kernel)
+    kernel.set_args(
+        source.buffer, source.buffer, target.buffer, device.unused_flags_buffer, np.float32(0)
+    )
     width = device.kernels.work_group_width(kernel)
     queue = device.queue
 

@@ -8,13 +8,14 @@ So one launch serves every row of the registry.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 
 from foveacl.ops.registry import ProcessingElement
 from foveacl.runtime.active import ActiveFoveas, FoveaList, fovea_list
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext
-from foveacl.runtime.launch import launch, work_items_defines
+from foveacl.runtime.launch import FLAGS_DEFINE, launch, work_items_defines
 from foveacl.runtime.operands import resolve, target
 from foveacl.runtime.status import StatusLines
 
@@ -71,10 +72,16 @@ def execute(
         destination.buffer,
         status.buffer,
         float(immediate),
-        defines=(*status.defines, *work_items_defines(unit.work_items)),
+        defines=_defines(status.enabled, unit.work_items),
         active=active,
     )
     return status
+
+
+@functools.cache
+def _defines(flags: bool, work_items: int) -> tuple[str, ...]:
+    """The build options of a PE kernel with or without status lines, of ``work_items``."""
+    return (*(FLAGS_DEFINE if flags else ()), *work_items_defines(work_items))
 
 
 def apply(
@@ -103,12 +110,7 @@ def apply(
     -------
     numpy.ndarray or batch, and Flags when ``flags`` is set
     """
-    kinds = dict(zip(operands, element.sources, strict=True))
-    resolved = resolve(
-        device,
-        gray={name: value for name, value in operands.items() if kinds[name] == "g"},
-        binary={name: value for name, value in operands.items() if kinds[name] == "b"},
-    )
+    resolved = resolve(device, operands, element.sources)
     result = target(out, resolved, BATCH_KINDS[element.target], flags)
     foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
     status = execute(

@@ -116,7 +116,7 @@ def diffusion(
     steps = whole_number("steps", steps, 1, MAX_DIFFUSION_STEPS)
     element = REGISTRY["gray.diffusion"]
     rate = float32_value("rate", rate) if unstable else element.check_immediate(rate, "rate")
-    operands = resolve(device, gray={"x": x})
+    operands = resolve(device, {"x": x}, element.sources)
     result = target(out, operands, GrayBatch)
     foveas = fovea_list(active, operands.device, operands.count, out is not None)
     scratch = GrayBatch.empty(operands.count, operands.device) if steps > 1 else None

@@ -18,6 +18,7 @@ with more rows (a toy op in a test, a PE of your own) without touching the defau
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 
@@ -141,7 +142,7 @@ class ProcessingElement:
     scratch_bytes: int = 0
     api: str = ""
 
-    @property
+    @functools.cached_property
     def mnemonic(self) -> str:
         """``unit.name``, as programs write it."""
         return f"{self.unit}.{self.name}"
@@ -151,7 +152,7 @@ class ProcessingElement:
         """How the op API calls the PE (its op-table name)."""
         return self.api or self.mnemonic
 
-    @property
+    @functools.cached_property
     def kernel(self) -> str:
         """The kernel function: the mnemonic with ``_`` for ``.``."""
         return self.mnemonic.replace(".", "_")

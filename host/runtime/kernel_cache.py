@@ -6,7 +6,7 @@ The sources live in ``kernels/`` of a checkout and are installed as the package 
 processes.  Kernels are handed out as reusable ``cl.Kernel`` objects, one set per thread: setting
 a kernel's arguments and enqueueing it are two calls, and ``clSetKernelArg`` is the one OpenCL call
 that is not thread-safe, so two threads sharing a ``cl.Kernel`` could launch each other's
-arguments.  A thread's kernels keep the scalars last set (:meth:`KernelCache.set_args`).  Builds
+arguments.  A thread's kernels keep the scalars last set on them (:class:`Launchable`).  Builds
 are serialised by a lock; the built programs are shared.
 """
 
@@ -16,6 +16,7 @@ import threading
 import warnings
 from importlib import resources
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pyopencl as cl
@@ -70,6 +71,25 @@ def device_defines(device: cl.Device) -> tuple[str, ...]:
     if "intel" in platform and "fpga" in platform:
         return (INTEL_PROFILE,)
     return ()
+
+
+class Launchable(NamedTuple):
+    """One thread's ``cl.Kernel``, the work-items of its work-group, and the scalar arguments
+    last set on it by position (their bits: :func:`scalar_key`)."""
+
+    kernel: cl.Kernel
+    width: int
+    scalars: dict[int, object]
+
+
+def scalar_arg(value: float | int) -> np.generic:
+    """A Python scalar as a kernel gets it: float32 or int32."""
+    return np.float32(value) if type(value) is float else np.int32(value)
+
+
+def scalar_key(value: float | int) -> object:
+    """What tells two scalar arguments apart: their bits (``-0.0`` is not ``0.0``)."""
+    return value.hex() if type(value) is float else value
 
 
 class KernelCache:
@@ -133,31 +153,19 @@ class KernelCache:
     ) -> cl.Kernel:
         """The calling thread's reusable ``cl.Kernel`` ``name`` of ``kernel_file`` built with
         ``defines``: no other thread sets its arguments between ``set_args`` and the enqueue."""
+        return self.launchable(kernel_file, name, defines, prelude).kernel
+
+    def launchable(
+        self, kernel_file: str, name: str, defines: tuple[str, ...] = (), prelude: str = ""
+    ) -> Launchable:
+        """:meth:`kernel` with its work-group width and the scalars this thread last set."""
         kernels = self._per_thread.__dict__.setdefault("kernels", {})
         key = (kernel_file, defines, prelude, name)
-        if key not in kernels:
-            kernels[key] = cl.Kernel(self.program(kernel_file, defines, prelude), name)
-        return kernels[key]
-
-    def set_args(self, kernel: cl.Kernel, args: tuple[cl.MemoryObjectHolder | float | int]) -> None:
-        """Set the arguments of one of this thread's kernels for its next enqueue: memory
-        objects, and Python floats (as float32) or ints (as int32).
-
-        Memory arguments are set every time; a scalar only when it differs (in its bits) from
-        what this thread last set at its position: ``clSetKernelArg`` of a scalar costs about
-        10 us on PoCL, forty times a buffer's, so a kernel launched again with the same
-        immediates pays for its buffers alone.
-        """
-        scalars = self._per_thread.__dict__.setdefault("scalars", {}).setdefault(id(kernel), {})
-        for index, value in enumerate(args):
-            kind = type(value)
-            if kind is float or kind is int:
-                key = value.hex() if kind is float else value  # hex: -0.0 is not 0.0
-                if scalars.get(index) == key:
-                    continue
-                scalars[index] = key
-                value = np.float32(value) if kind is float else np.int32(value)
-            kernel.set_arg(index, value)
+        entry = kernels.get(key)
+        if entry is None:
+            kernel = cl.Kernel(self.program(kernel_file, defines, prelude), name)
+            entry = kernels[key] = Launchable(kernel, self.work_group_width(kernel), {})
+        return entry
 
     def work_group_width(self, kernel: cl.Kernel) -> int:
         """The work-items per work-group ``kernel`` requires (its ``reqd_work_group_size``)."""

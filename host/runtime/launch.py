@@ -7,6 +7,7 @@ import pyopencl as cl
 
 from foveacl.runtime.active import FOVEA_LIST_DEFINE, FoveaList
 from foveacl.runtime.device import DeviceContext
+from foveacl.runtime.kernel_cache import scalar_arg, scalar_key
 
 KernelName = tuple[str, str]
 """(kernel file relative to the kernel root, kernel function name)."""
@@ -60,10 +61,23 @@ def launch(
         if not len(active):
             return None
         defines, args, count = (*defines, FOVEA_LIST_DEFINE), (*args, active.buffer), len(active)
-    knl = device.kernels.kernel(kernel[0], kernel[1], defines, prelude)
-    width = device.kernels.work_group_width(knl)
-    device.kernels.set_args(knl, args)
-    event = cl.enqueue_nd_range_kernel(device.queue, knl, (count * width,), (width,))
-    device.hold(*args)
+    knl, width, scalars = device.kernels.launchable(kernel[0], kernel[1], defines, prelude)
+    queue = device.queue
+    held = []
+    for index, value in enumerate(args):
+        if type(value) in (float, int):
+            # set only when changed: clSetKernelArg of a scalar costs about 10 us on PoCL,
+            # forty times a buffer's
+            key = scalar_key(value)
+            if scalars.get(index) != key:
+                knl.set_arg(index, scalar_arg(value))
+                scalars[index] = key
+            continue
+        knl.set_arg(index, value)
+        if getattr(value, "home_queue", None) is not queue:
+            held.append(value)
+    event = cl.enqueue_nd_range_kernel(queue, knl, (count * width,), (width,))
+    if held:
+        device.hold(*held)
     device.log_launch(kernel[1], event)
     return event

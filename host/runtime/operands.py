@@ -7,7 +7,7 @@ device-resident batch otherwise.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,9 +59,7 @@ class Operands:
 
 
 def resolve(
-    device: DeviceContext | None,
-    gray: dict[str, object] | None = None,
-    binary: dict[str, object] | None = None,
+    device: DeviceContext | None, operands: Mapping[str, object], kinds: Sequence[str]
 ) -> Operands:
     """Check, place and count the operands of one op.
 
@@ -69,8 +67,10 @@ def resolve(
     ----------
     device : DeviceContext, optional
         The caller's ``device=``; must agree with the device of any batch operand.
-    gray, binary : dict of str to array or batch
-        The gray and the binary operands by argument name, in argument order.
+    operands : mapping of str to array or batch
+        The operands by argument name, in argument order.
+    kinds : sequence of str
+        Each operand's kind, ``"g"`` (gray) or ``"b"`` (binary), as a PE's ``sources``.
 
     Raises
     ------
@@ -80,28 +80,37 @@ def resolve(
     """
     batches: dict[str, GrayBatch | BinaryBatch] = {}
     arrays: dict[str, np.ndarray] = {}
-    counts: list[tuple[str, int]] = []
-    squeeze = None
-    for batch_type, check, operands in (
-        (GrayBatch, gray_array, gray),
-        (BinaryBatch, binary_array, binary),
-    ):
-        for name, value in (operands or {}).items():
-            if isinstance(value, batch_type):
-                value.check_usable()
-                batches[name] = value
-            else:
-                arrays[name] = _checked_array(name, value, batch_type, check)
-            counts.append((name, len(batches[name]) if name in batches else len(arrays[name])))
-            if squeeze is None:
-                squeeze = isinstance(value, np.ndarray) and value.ndim == 2
+    count = first = None
+    for (name, value), kind in zip(operands.items(), kinds, strict=True):
+        batch_type = BATCH_TYPES[kind]
+        if isinstance(value, batch_type):  # device-resident: checked where it was made
+            value.check_usable()
+            batches[name] = value
+            size = value.count
+        else:
+            arrays[name] = _checked_array(name, value, batch_type, CHECKS[kind])
+            size = len(arrays[name])
+        if first is None:
+            first, count = name, size
+            squeeze = isinstance(value, np.ndarray) and value.ndim == 2
+        elif size != count:
+            raise InputValueError(
+                f"{name}: a batch of {size} foveas, expected {count} to match {first}"
+            )
     device = _operand_device(device, batches)
-    count = _common_count(counts)
+    if not arrays:
+        return Operands(device, count, batches, False, False)
     for name, array in arrays.items():
         batches[name] = _on_device(array, device)
-    in_argument_order = {name: batches[name] for name, _ in counts}
-    as_numpy = len(arrays) == len(counts)
-    return Operands(device, count, in_argument_order, as_numpy, bool(squeeze))
+    in_argument_order = {name: batches[name] for name in operands}
+    as_numpy = len(arrays) == len(operands)
+    return Operands(device, count, in_argument_order, as_numpy, squeeze)
+
+
+BATCH_TYPES = {"g": GrayBatch, "b": BinaryBatch}
+"""The batch type of each operand kind."""
+CHECKS = {"g": gray_array, "b": binary_array}
+"""The check of a numpy operand of each kind."""
 
 
 def _checked_array(
@@ -120,29 +129,20 @@ def _operand_device(
     """Where the op runs: ``device``, else the batches' device, else the default device."""
     if not batches:
         return device or default_device()
-    batch_device = next(iter(batches.values())).device
+    batch_device = None
     for name, batch in batches.items():
-        if batch.device.context != batch_device.context:
+        if batch_device is None:
+            batch_device, first = batch.device, name
+        elif batch.device.context != batch_device.context:
             raise InputValueError(
                 f"operands: the batches live on different devices: {name} on "
-                f"{batch.device.label}, {next(iter(batches))} on {batch_device.label}"
+                f"{batch.device.label}, {first} on {batch_device.label}"
             )
     if device is not None and device.context != batch_device.context:
         raise InputValueError(
             f"device: the batches live on {batch_device.label}, not on {device.label}"
         )
     return device or batch_device
-
-
-def _common_count(counts: list[tuple[str, int]]) -> int:
-    """The fovea count every operand shares."""
-    first_name, count = counts[0]
-    for name, other in counts[1:]:
-        if other != count:
-            raise InputValueError(
-                f"{name}: a batch of {other} foveas, expected {count} to match {first_name}"
-            )
-    return count
 
 
 def _on_device(value: object, device: DeviceContext) -> GrayBatch | BinaryBatch:
