@@ -104,6 +104,9 @@ class SoftCore:
     local_memory : int, optional
         Bytes of local memory per work-group the fused mode may use (default: the device's); less
         keeps more slots in global memory, never changes a bit.
+    capacity : int, optional
+        Fovea contexts to allocate the slots for (default: the batch's): :meth:`load` reuses
+        them for any batch of up to as many foveas.
 
     Raises
     ------
@@ -115,7 +118,8 @@ class SoftCore:
     Notes
     -----
     A core is one fovea memory: run it from one thread at a time.  Cores of different threads
-    may share a device.
+    may share a device.  A core is made to be kept: :meth:`load` gives it the next frame's
+    foveas, and its queues, slots and built programs serve every frame.
     """
 
     def __init__(
@@ -128,6 +132,7 @@ class SoftCore:
         max_loop_iterations: int = MAX_LOOP_ITERATIONS,
         registry: Registry = REGISTRY,
         local_memory: int | None = None,
+        capacity: int | None = None,
     ) -> None:
         self.model = model or FpgaModel()
         self.max_loop_iterations = whole_number(
@@ -146,9 +151,33 @@ class SoftCore:
         self.device = home
         self.local_memory = local_memory or home.device.local_mem_size
         self.count = first.count
-        self.memory = FoveaMemory(first, home, self.model, max_foveas)
+        self.memory = FoveaMemory(first, home, self.model, max_foveas, capacity)
+        self._plans: dict[tuple[Instruction, ...], FusedPlan] = {}
         for queue in (self.device, self.units["dma"]):
             queue.finish()  # the foveas are loaded and the slots cleared before any unit runs
+
+    def load(self, foveas: GrayBatch) -> None:
+        """Put the next foveas into slot ``g0``, keeping the core's queues, slots and programs.
+
+        The next :meth:`run` sees the slots of a fresh core (zero, but for ``g0``): what it could
+        read of the runs before is cleared first (:meth:`FoveaMemory.prepare`).
+
+        Raises
+        ------
+        InputValueError
+            A released batch, one of another context, or more foveas than ``max_foveas``.
+        """
+        if not isinstance(foveas, GrayBatch):
+            raise InputValueError(f"foveas: expected a GrayBatch, got {type(foveas).__name__}")
+        foveas.check_usable()
+        if foveas.device.context != self.device.context:
+            raise InputValueError(
+                f"foveas: live on {foveas.device.label}, the core on {self.device.label}"
+            )
+        if foveas.device.queue is not self.device.queue:
+            foveas.device.finish()  # loaded before any unit reads them
+        self.memory.load(foveas)
+        self.count = foveas.count
 
     @property
     def gray_slots(self) -> list[GrayBatch]:
@@ -222,9 +251,13 @@ class SoftCore:
             raise InputValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
         program = [self._bound(instruction) for instruction in program]
         loop_starts = self.check(program)
+        self.memory.prepare(program)
         if mode == "fused":
-            plan = self.fused_plan(program)
+            plan = self._plans.get(tuple(program))
+            if plan is None:
+                plan = self._plans[tuple(program)] = self.fused_plan(program)
             return run_fused(self.memory, program, plan, self.model, self.max_loop_iterations)
+        self.device.finish()  # the slots cleared before the units use them
         loop = IssueLoop(self.memory, self.units, self.model, self.max_loop_iterations)
         return loop.run(program, loop_starts, mode)
 

@@ -40,6 +40,7 @@ from foveacl.frontend.frame_history import FrameHistory
 from foveacl.frontend.motion_probe import motion_probe
 from foveacl.frontend.preprocessor import Preprocessor
 from foveacl.isa import Instruction, load_program
+from foveacl.runtime.batch import GrayBatch
 from foveacl.runtime.device import DeviceContext, default_device
 from foveacl.scheduler import SoftCore
 from foveacl.softcore.fused_plan import plan_fused
@@ -117,6 +118,7 @@ class FoveaDetector:
         self.stage_seconds = dict.fromkeys(STAGES, 0.0)
         self.soft_core = choose_mode(p.mode, device or default_device(), self.program)
         """What :func:`choose_mode` chose: the mode every frame's fovea program runs in."""
+        self._soft_core: SoftCore | None = None
 
     def detect(self, frame: np.ndarray, number: int | None = None) -> list[Detection]:
         """The detections of one gray frame.
@@ -156,7 +158,7 @@ class FoveaDetector:
         clock = self._lap("preprocess", clock)
         if candidates.batch is None:
             return []
-        core = SoftCore(candidates.batch)
+        core = self._core(candidates.batch)
         core.run(self.program, self.soft_core["mode"])
         objects = core.slot(self.result_slot).to_numpy()
         clock = self._lap("fovea_program", clock)
@@ -168,6 +170,16 @@ class FoveaDetector:
         detections = self._accept(boxes, stats)
         self._lap("cloud_edge", clock)
         return detections
+
+    def _core(self, foveas: GrayBatch) -> SoftCore:
+        """The detector's soft core, made on the first frame with foveas (slots for
+        ``max_foveas``), loaded with ``foveas``: its queues, slots and programs serve every
+        frame."""
+        if self._soft_core is None:
+            self._soft_core = SoftCore(foveas, capacity=self.params.max_foveas)
+        else:
+            self._soft_core.load(foveas)
+        return self._soft_core
 
     def _lap(self, stage: str, start: float) -> float:
         now = time.perf_counter()

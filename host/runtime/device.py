@@ -139,6 +139,11 @@ class DeviceContext:
     def allocate_cleared(self, nbytes: int) -> cl.MemoryObjectHolder:
         """:meth:`allocate`, then cleared to zero on this queue (not waited for)."""
         buffer = self.allocate(nbytes)
+        self.clear(buffer, nbytes)
+        return buffer
+
+    def clear(self, buffer: cl.MemoryObjectHolder, nbytes: int) -> None:
+        """Zero the first ``nbytes`` of ``buffer`` on this queue (not waited for)."""
         if self.pool is None:
             # a copy rather than clEnqueueFillBuffer: Oclgrind 21.10's uninitialised-value
             # checker does not see fills, and would report every later read of the memory
@@ -148,7 +153,6 @@ class DeviceContext:
         else:
             cl.enqueue_fill_buffer(self.queue, buffer, np.uint8(0), 0, nbytes)
         self.hold(buffer)
-        return buffer
 
     def with_queue(self) -> DeviceContext:
         """Another in-order queue on the same context, sharing the built kernels: a fovea unit of

@@ -50,11 +50,12 @@ def run_fused(
     """
     device, count = memory.device, memory.count
     words = np.array(encode(program), np.uint64)
-    mf = cl.mem_flags
-    words_buffer = cl.Buffer(device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=words)
-    flags = cl.Buffer(device.context, mf.READ_WRITE, 4 * BINARY_SLOTS * count)
-    runs = cl.Buffer(device.context, mf.READ_WRITE, 4 * len(program) * count)
-    outcome = cl.Buffer(device.context, mf.READ_WRITE, 4 * count)
+    words_buffer = device.allocate(words.nbytes)
+    cl.enqueue_copy(device.queue, words_buffer, words, is_blocking=False)
+    device.hold(words)
+    flags = device.allocate(4 * BINARY_SLOTS * count)
+    runs = device.allocate(4 * len(program) * count)
+    outcome = device.allocate(4 * count)
     slots = [memory.slot(name).buffer for name in plan.slots]
     start = time.perf_counter()
     with device.record_launches() as launches:
