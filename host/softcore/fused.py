@@ -16,7 +16,7 @@ import numpy as np
 import pyopencl as cl
 
 from foveacl.errors import DeviceError, NonTerminatingProgramError
-from foveacl.isa import Instruction, encode
+from foveacl.isa import Instruction
 from foveacl.machine.cycle_model import FpgaModel
 from foveacl.machine.dimensions import BINARY_SLOTS
 from foveacl.runtime.device import device_seconds
@@ -49,7 +49,7 @@ def run_fused(
         A loop did not settle within ``max_loop_iterations`` passes for some foveas.
     """
     device, count = memory.device, memory.count
-    words = np.array(encode(program), np.uint64)
+    words = plan.words
     words_buffer = device.allocate(words.nbytes)
     cl.enqueue_copy(device.queue, words_buffer, words, is_blocking=False)
     device.hold(words)
@@ -101,14 +101,14 @@ def _account(
     model: FpgaModel,
 ) -> None:
     """The report's flags and executed steps from the interpreter's status words and run counts."""
+    fovea_runs, issue_counts = runs.sum(axis=0).tolist(), runs.max(axis=0).tolist()
     for index, instruction in enumerate(program):
-        if instruction.op.unit == "control":  # decided by the soft core, not a unit's op
+        unit = instruction.op.unit
+        if unit == "control":  # decided by the soft core, not a unit's op
             continue
         slot = instruction.target_slot()
         if slot.startswith("b"):
             report.flags[slot] = Flags.from_words(status_words[int(slot[1:])])
-        foveas = int(runs[:, index].sum())
-        issues = int(runs[:, index].max())
-        unit = instruction.op.unit
+        foveas, issues = fovea_runs[index], issue_counts[index]
         fpga_ns = (foveas * model.op_seconds(unit) + issues * model.issue_seconds) * 1e9
         report.steps.append(Executed(index, instruction, foveas, fpga_ns))

@@ -16,11 +16,14 @@ holds the detector's 13 binary slots and the reconstruction rows; its gray slots
 
 from __future__ import annotations
 
+import functools
 from collections import Counter
 from dataclasses import dataclass
 
+import numpy as np
+
 from foveacl.errors import InputValueError
-from foveacl.isa import Instruction
+from foveacl.isa import Instruction, encode
 from foveacl.machine.dimensions import BINARY_SLOTS, FOVEA
 from foveacl.ops.registry import ProcessingElement
 
@@ -78,7 +81,16 @@ class FusedPlan:
         return f"fused_{slot}" if slot in self.local else self.operand_global(slot)
 
     def prelude(self) -> str:
-        """The generated source put before ``kernels/softcore/fused.cl``."""
+        """The generated source put before ``kernels/softcore/fused.cl`` (made once a plan)."""
+        return self._source
+
+    @functools.cached_property
+    def words(self) -> np.ndarray:
+        """The program's instruction words, uint64, as the interpreter reads them."""
+        return np.array(encode(list(self.instructions)), np.uint64)
+
+    @functools.cached_property
+    def _source(self) -> str:
         files = sorted({i.op.kernel_file for i in self.instructions if i.op.kernel_file})
         locals_ = [s for s in self.slots if s in self.local]
         cases = {_key(i): self._case(i) for i in self.instructions}
