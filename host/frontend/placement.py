@@ -51,12 +51,16 @@ class Placement:
 
 
 def window_sums(values: np.ndarray, y0: int, x0: int, rows: int, columns: int) -> np.ndarray:
-    """Sums of the 4 x 4-tile windows whose top-left corners are (y0 .. y0+rows-1, x0 ..)."""
+    """Sums of the 4 x 4-tile windows whose top-left corners are (y0 .. y0+rows-1, x0 ..);
+    tiles past the edge of ``values`` count zero.  From the block's integral image: four
+    lookups a window, exact in int64."""
     block = values[y0 : y0 + rows + FOVEA_TILES - 1, x0 : x0 + columns + FOVEA_TILES - 1]
-    padded = np.zeros((rows + FOVEA_TILES - 1, columns + FOVEA_TILES - 1), np.int64)
-    padded[: block.shape[0], : block.shape[1]] = block
-    windows = np.lib.stride_tricks.sliding_window_view(padded, (FOVEA_TILES, FOVEA_TILES))
-    return windows.sum(axis=(2, 3))
+    integral = np.zeros((rows + FOVEA_TILES, columns + FOVEA_TILES), np.int64)
+    integral[1 : block.shape[0] + 1, 1 : block.shape[1] + 1] = block.cumsum(0).cumsum(1)
+    integral[block.shape[0] + 1 :, 1:] = integral[block.shape[0], 1:]
+    integral[:, block.shape[1] + 1 :] = integral[:, block.shape[1], None]
+    f = FOVEA_TILES
+    return integral[f:, f:] - integral[:-f, f:] - integral[f:, :-f] + integral[:-f, :-f]
 
 
 def place_foveas(
