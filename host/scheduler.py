@@ -152,7 +152,8 @@ class SoftCore:
         self.local_memory = local_memory or home.device.local_mem_size
         self.count = first.count
         self.memory = FoveaMemory(first, home, self.model, max_foveas, capacity)
-        self._plans: dict[tuple[Instruction, ...], FusedPlan] = {}
+        self._checked: dict[tuple[Instruction, ...], tuple] = {}
+        """Per program run: the program bound to the registry, its loops, its fused plan."""
         for queue in (self.device, self.units["dma"]):
             queue.finish()  # the foveas are loaded and the slots cleared before any unit runs
 
@@ -249,14 +250,19 @@ class SoftCore:
         """
         if mode not in MODES:
             raise InputValueError(f"mode: expected one of {', '.join(MODES)}, got {mode!r}")
-        program = [self._bound(instruction) for instruction in program]
-        loop_starts = self.check(program)
-        self.memory.prepare(program)
+        key = tuple(program)
+        checked = self._checked.get(key)
+        if checked is None:  # checked once a program: the slots and the registry do not change
+            bound = [self._bound(instruction) for instruction in program]
+            checked = self._checked[key] = (bound, self.check(bound), {})
+        program, loop_starts, plans = checked
+        self.memory.prepare(key, program)
         if mode == "fused":
-            plan = self._plans.get(tuple(program))
-            if plan is None:
-                plan = self._plans[tuple(program)] = self.fused_plan(program)
-            return run_fused(self.memory, program, plan, self.model, self.max_loop_iterations)
+            if "fused" not in plans:
+                plans["fused"] = self.fused_plan(program)
+            return run_fused(
+                self.memory, program, plans["fused"], self.model, self.max_loop_iterations
+            )
         self.device.finish()  # the slots cleared before the units use them
         loop = IssueLoop(self.memory, self.units, self.model, self.max_loop_iterations)
         return loop.run(program, loop_starts, mode)

@@ -67,8 +67,8 @@ def run_fused(
         runs_out = np.empty((count, len(program)), np.uint32)
         outcome_out = np.empty(count, np.uint32)
         for host_array, buffer in ((words_out, flags), (runs_out, runs), (outcome_out, outcome)):
-            cl.enqueue_copy(device.queue, host_array, buffer)
-        device.finish()
+            cl.enqueue_copy(device.queue, host_array, buffer, is_blocking=False)
+        device.finish()  # one wait for the launch and the three read-backs
     report = RunReport("fused", wall_seconds=time.perf_counter() - start)
     report.kernel_seconds["fused"] = device_seconds(launches)
     report.fused_memory = plan.describe()

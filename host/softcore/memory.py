@@ -10,7 +10,7 @@ memory: zero, but for ``g0``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 
 from foveacl.errors import InputValueError
 from foveacl.isa import Instruction
@@ -66,6 +66,8 @@ class FoveaMemory:
         self._blocks: list = []
         self._dirty: dict[str, int] = {}
         """Slots runs wrote since they were last cleared, and how many contexts."""
+        self._usage: dict[Hashable, tuple[set[str], set[str]]] = {}
+        """Per program: the gray slots it overwrites whole, the slots it writes."""
         self.load(foveas, capacity)
 
     def _check(self, count: int) -> None:
@@ -106,9 +108,10 @@ class FoveaMemory:
         self.capacity = capacity
         self._dirty = {}
 
-    def prepare(self, program: Sequence[Instruction]) -> None:
-        """Before a run of ``program``: after a :meth:`load`, clear on the memory's queue what
-        the run could see of the runs before, then note the slots it writes.
+    def prepare(self, key: Hashable, program: Sequence[Instruction]) -> None:
+        """Before a run of ``program`` (``key`` names it, for what is worked out once a
+        program): after a :meth:`load`, clear on the memory's queue what the run could see of
+        the runs before, then note the slots it writes.
 
         What is cleared: every slot an earlier run wrote (``g0`` aside), but for a gray slot that
         ``program`` overwrites whole (its first use the target of an instruction before any
@@ -116,12 +119,15 @@ class FoveaMemory:
         slots are cleared once written, whatever the program, as their change flags compare with
         the content.  Runs without a load in between see the slots as the last run left them.
         """
+        overwritten, targets = self._usage.get(key) or self._usage.setdefault(
+            key, (_overwritten(program), {i.target_slot() for i in program} - {None, "", "g0"})
+        )
         if self._loaded:
-            for name in sorted(set(self._dirty) - _overwritten(program)):
+            for name in sorted(set(self._dirty) - overwritten):
                 slot = self.slot(name)
                 self.device.clear(slot.buffer, self._dirty.pop(name) * slot.fovea_bytes)
             self._loaded = False
-        for name in {i.target_slot() for i in program} - {None, "", "g0"}:
+        for name in targets:
             self._dirty[name] = max(self._dirty.get(name, 0), self.count)
 
     def slot(self, name: str) -> Slot:
