@@ -3,13 +3,17 @@ fresh core every frame."""
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
 from foveacl import GrayBatch
+from foveacl.detect.fovea import FoveaDetector
 from foveacl.isa import assemble, load_program
 from foveacl.profiling.samples import sample_foveas
 from foveacl.scheduler import MODES, SoftCore
+from foveacl.sim.geometry import Encounter
+from foveacl.sim.sequence import Camera, Scenario, render
 
 pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
 
@@ -81,3 +85,27 @@ def test_a_load_of_more_foveas_than_the_slots_hold_grows_them(device):
     fresh = SoftCore(GrayBatch.from_numpy(foveas, device))
     fresh.run(LEFTOVERS, "fused")
     np.testing.assert_array_equal(core.slot("b1").to_numpy(), fresh.slot("b1").to_numpy())
+
+
+def test_the_detector_keeps_one_core_and_detects_what_a_fresh_core_a_frame_does(
+    device, tmp_path, monkeypatch
+):
+    camera = Camera(384, 256, 0.05)
+    render(
+        Scenario(Encounter("headon", 2500), "broken", seed=7, camera=camera, frames=12), tmp_path
+    )
+    frames = [cv2.imread(str(p), cv2.IMREAD_GRAYSCALE) for p in sorted(tmp_path.glob("img/*"))]
+    kept = FoveaDetector(384, 256, device=device)
+    detections = [kept.detect(frame) for frame in frames]
+    core = kept._soft_core
+    assert core is not None
+    kept.detect(frames[0])
+    assert kept._soft_core is core
+
+    def fresh_core(self, foveas):
+        return SoftCore(foveas)
+
+    monkeypatch.setattr(FoveaDetector, "_core", fresh_core)
+    fresh = FoveaDetector(384, 256, device=device)
+    assert [fresh.detect(frame) for frame in frames] == detections
+    assert sum(map(len, detections)) > 0  # a comparison of something
