@@ -2,6 +2,10 @@
 
 Usage: python -m bench.report RESULTS.json OUTPUT.md (from the checkout's root)
 
+A run of the whole suite (``make bench``) writes OUTPUT.md anew.  A run of some benchmark modules
+only (no per-op benchmarks in RESULTS.json) replaces the sections of OUTPUT.md it renders and
+keeps the others, each replaced section naming the commands of its run.
+
 Every ratio is between numbers of the same run: foveacl beside OpenCV on this machine, beside the
 NumPy copy that bounds a standalone op's memory traffic, and beside the paper's FPGA as the cycle
 model (foveacl.machine.cycle_model) gives it.  When ``make evaluation`` has written its reports
@@ -21,6 +25,7 @@ from pathlib import Path
 import cv2
 import pyopencl as cl
 
+from bench.api_report import render_api
 from bench.devices_report import render_devices
 from foveacl import default_device
 from foveacl.isa import load_program
@@ -444,22 +449,67 @@ def main(argv: list[str]) -> int:
     if len(argv) != 3:
         print(__doc__, file=sys.stderr)
         return 2
-    wall, kernel, opencv, floor, machine = load(Path(argv[1]))
-    if not wall:
-        print(f"{argv[1]}: no foveacl benchmarks in the file", file=sys.stderr)
-        return 1
-    runs, op_cost = load_softcore(Path(argv[1]))
-    text = render(wall, kernel, opencv, floor, machine)
+    results, output = Path(argv[1]), Path(argv[2])
+    wall, kernel, opencv, floor, machine = load(results)
+    runs, op_cost = load_softcore(results)
     sections = (
         render_softcore(runs, op_cost)
-        + render_preprocessor(Path(argv[1]))
-        + render_pipeline(Path(argv[1]))
-        + render_devices(Path(argv[1]))
-        + render_evaluation(Path(argv[2]).parent / "evaluation")
+        + render_api(results)
+        + render_preprocessor(results)
+        + render_pipeline(results)
+        + render_devices(results)
     )
-    Path(argv[2]).write_text(text + "\n".join(sections) + "\n")
-    print(f"wrote {argv[2]}")
+    if wall:
+        text = render(wall, kernel, opencv, floor, machine) + "\n".join(
+            sections + render_evaluation(output.parent / "evaluation")
+        )
+    elif sections and output.is_file():
+        text = merge_sections(output.read_text(), sections, _command(results, output))
+    else:
+        print(f"{results}: no foveacl benchmarks in the file", file=sys.stderr)
+        return 1
+    output.write_text(text.rstrip("\n") + "\n")
+    print(f"wrote {output}")
     return 0
+
+
+def _command(results: Path, output: Path) -> str:
+    """The commands that made a partial run's sections: its benchmark modules, this report."""
+    modules = sorted(
+        {e["fullname"].split("::")[0] for e in json.loads(results.read_text())["benchmarks"]}
+    )
+    return (
+        f"python -m pytest {' '.join(modules)} --benchmark-json={results}; "
+        f"python -m bench.report {results} {output}"
+    )
+
+
+def merge_sections(existing: str, sections: list[str], command: str) -> str:
+    """``existing`` with each of its ``## `` sections that ``sections`` renders replaced (new
+    ones added before the detection results), each marked with the ``command`` of its run."""
+
+    def split(lines: list[str]) -> tuple[list[str], dict[str, list[str]]]:
+        head, parts, current = [], {}, None
+        for line in lines:
+            if line.startswith("## "):
+                current = parts.setdefault(line, [])
+            (head if current is None else current).append(line)
+        return head, parts
+
+    head, old = split(existing.splitlines())
+    _none, new = split(sections)
+    for body in new.values():
+        while body and not body[-1]:
+            body.pop()
+        body[1:1] = ["", f"This section: `{command}` (one run)."]
+        body.append("")
+    merged = {}
+    for heading, body in old.items():
+        if heading.startswith("## Detection on") and heading not in new:
+            merged.update({h: b for h, b in new.items() if h not in old})
+        merged[heading] = new.get(heading, body)
+    merged.update({h: b for h, b in new.items() if h not in merged})
+    return "\n".join(head + [line for body in merged.values() for line in body])
 
 
 if __name__ == "__main__":
