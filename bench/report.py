@@ -162,6 +162,8 @@ def render_preprocessor(path: Path) -> list[str]:
 
 PAPER_FPS = 20.0
 """The paper's mosaic rate: 4650 x 1280 at 20 frames per second, 120 MB/s."""
+DETECTOR_FPS = 80.0
+"""Issue 14's target for the whole detector on the mosaic on 2 cores."""
 
 
 def render_pipeline(path: Path) -> list[str]:
@@ -218,7 +220,8 @@ def render_pipeline(path: Path) -> list[str]:
             "",
             f"- {fps:,.1f} frames/s, target >= 20 (the paper's data rate): "
             f"**{_verdict(fps, 20, at_least=True)}**; aim 40: "
-            f"**{_verdict(fps, 40, at_least=True)}**",
+            f"**{_verdict(fps, 40, at_least=True)}**; issue 14's target >= {DETECTOR_FPS:.0f}: "
+            f"**{_verdict(fps, DETECTOR_FPS, at_least=True)}**",
         ]
         if "cmo" in runs:
             lines.append(f"- {runs['cmo'][0] / seconds:.2f}x the CMO baseline's frame rate")
@@ -475,12 +478,14 @@ def main(argv: list[str]) -> int:
 
 def _command(results: Path, output: Path) -> str:
     """The commands that made a partial run's sections: its benchmark modules, this report."""
-    modules = sorted(
-        {e["fullname"].split("::")[0] for e in json.loads(results.read_text())["benchmarks"]}
-    )
+    data = json.loads(results.read_text())
+    modules = sorted({e["fullname"].split("::")[0] for e in data["benchmarks"]})
+    cpu = data.get("machine_info", {}).get("cpu", {})
     return (
         f"python -m pytest {' '.join(modules)} --benchmark-json={results}; "
-        f"python -m bench.report {results} {output}"
+        f"python -m bench.report {results} {output}` (one run; CPU: "
+        f"{cpu.get('brand_raw', platform.processor() or 'unknown')}, {cpu.get('count', '?')} "
+        "cores"
     )
 
 
@@ -501,7 +506,7 @@ def merge_sections(existing: str, sections: list[str], command: str) -> str:
     for body in new.values():
         while body and not body[-1]:
             body.pop()
-        body[1:1] = ["", f"This section: `{command}` (one run)."]
+        body[1:1] = ["", f"This section: `{command})."]
         body.append("")
     merged = {}
     for heading, body in old.items():
