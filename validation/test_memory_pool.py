@@ -6,6 +6,9 @@ import numpy as np
 import pytest
 
 from foveacl import binary, gray
+from foveacl.frontend.dma import cut_out
+from foveacl.frontend.frame_memory import DeviceFrame
+from foveacl.frontend.placement import Placement
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 
 
@@ -72,3 +75,15 @@ def test_a_fresh_target_with_flags_is_cleared_whatever_its_block_held(pooled):
     assert not flags.change.any()  # compared with a cleared target, not the white block
     assert flags.black.all()
     assert not result.to_numpy().any()
+
+
+def test_fovea_cut_outs_of_any_count_share_one_block_of_the_frame_budget(pooled):
+    frame = DeviceFrame.of(np.zeros((256, 384), np.uint8), pooled)
+    blocks = []
+    for count in (3, 1, 5):
+        corners = np.array([[32 * i, 0, 128, 128] for i in range(count)])
+        batch = cut_out(frame, Placement(corners, np.ones(count, np.int64)), pooled, 8)
+        assert batch.count == count
+        blocks.append(batch.buffer.int_ptr)
+        batch.release()
+    assert len(set(blocks)) == 1

@@ -17,7 +17,9 @@ from foveacl.runtime.device import DeviceContext
 from foveacl.runtime.launch import launch
 
 
-def cut_out(frame: DeviceFrame, placement: Placement, device: DeviceContext) -> GrayBatch | None:
+def cut_out(
+    frame: DeviceFrame, placement: Placement, device: DeviceContext, capacity: int = 0
+) -> GrayBatch | None:
     """Cut the foveas of ``placement`` out of ``frame`` in one launch on ``device``'s queue.
 
     Parameters
@@ -28,6 +30,9 @@ def cut_out(frame: DeviceFrame, placement: Placement, device: DeviceContext) -> 
         The foveas, their top-left corners on 32-pixel boundaries.
     device : DeviceContext
         The DMA's queue: the frame's device or another queue of its context.
+    capacity : int
+        Foveas the batch's memory is allocated for, at least the placement's: a frame budget
+        gives every frame's batch one block of the memory pool, whatever its fovea count.
 
     Returns
     -------
@@ -39,7 +44,8 @@ def cut_out(frame: DeviceFrame, placement: Placement, device: DeviceContext) -> 
     origins = np.ascontiguousarray(placement.foveas[:, :2], np.int32)
     mf = cl.mem_flags
     origin_buffer = cl.Buffer(device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=origins)
-    batch = GrayBatch.empty(len(placement), device)
+    room = max(capacity, len(placement)) * GrayBatch.fovea_bytes
+    batch = GrayBatch(device, device.allocate(room), len(placement))
     launch(
         device,
         ("dma/cutout.cl", "dma_cutout"),

@@ -168,7 +168,8 @@ class Preprocessor:
         found = self.sweep.run(g if self.method == "density" else None)
         placement = place_foveas(found.tile_counts, self.min_count, self.placement_limit)
         chosen = placement.first(self.max_foveas)
-        batch = cut_out(self.frame, chosen, self.dma)  # the device cuts while the host goes on
+        # the device cuts while the host goes on
+        batch = cut_out(self.frame, chosen, self.dma, self.max_foveas)
         if self.adaptation is not None and self.method == "density":
             self.g = self.adaptation.update(len(placement))
         return Candidates(
