@@ -3,11 +3,11 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pyopencl as cl
 
 from foveacl.runtime.active import FOVEA_LIST_DEFINE, FoveaList
 from foveacl.runtime.device import DeviceContext
+from foveacl.runtime.kernel_cache import scalar_arg, scalar_key
 
 KernelName = tuple[str, str]
 """(kernel file relative to the kernel root, kernel function name)."""
@@ -26,7 +26,7 @@ def launch(
     device: DeviceContext,
     kernel: KernelName,
     count: int,
-    *args: cl.Buffer | float | int,
+    *args: cl.MemoryObjectHolder | float | int,
     defines: tuple[str, ...] = (),
     active: FoveaList | None = None,
     prelude: str = "",
@@ -61,18 +61,23 @@ def launch(
         if not len(active):
             return None
         defines, args, count = (*defines, FOVEA_LIST_DEFINE), (*args, active.buffer), len(active)
-    knl = device.kernels.kernel(kernel[0], kernel[1], defines, prelude)
-    width = device.kernels.work_group_width(knl)
-    knl.set_args(*[_kernel_arg(a) for a in args])
-    event = cl.enqueue_nd_range_kernel(device.queue, knl, (count * width,), (width,))
-    device.hold(*args)
+    knl, width, scalars = device.kernels.launchable(kernel[0], kernel[1], defines, prelude)
+    queue = device.queue
+    held = []
+    for index, value in enumerate(args):
+        if type(value) in (float, int):
+            # set only when changed: clSetKernelArg of a scalar costs about 10 us on PoCL,
+            # forty times a buffer's
+            key = scalar_key(value)
+            if scalars.get(index) != key:
+                knl.set_arg(index, scalar_arg(value))
+                scalars[index] = key
+            continue
+        knl.set_arg(index, value)
+        if getattr(value, "home_queue", None) is not queue:
+            held.append(value)
+    event = cl.enqueue_nd_range_kernel(queue, knl, (count * width,), (width,))
+    if held:
+        device.hold(*held)
     device.log_launch(kernel[1], event)
     return event
-
-
-def _kernel_arg(value: cl.Buffer | float | int) -> cl.Buffer | np.generic:
-    if type(value) is float:
-        return np.float32(value)
-    if type(value) is int:
-        return np.int32(value)
-    return value

@@ -16,7 +16,7 @@ import numpy as np
 import pyopencl as cl
 
 from foveacl.errors import DeviceError, NonTerminatingProgramError
-from foveacl.isa import Instruction, encode
+from foveacl.isa import Instruction
 from foveacl.machine.cycle_model import FpgaModel
 from foveacl.machine.dimensions import BINARY_SLOTS
 from foveacl.runtime.device import device_seconds
@@ -49,12 +49,13 @@ def run_fused(
         A loop did not settle within ``max_loop_iterations`` passes for some foveas.
     """
     device, count = memory.device, memory.count
-    words = np.array(encode(program), np.uint64)
-    mf = cl.mem_flags
-    words_buffer = cl.Buffer(device.context, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=words)
-    flags = cl.Buffer(device.context, mf.READ_WRITE, 4 * BINARY_SLOTS * count)
-    runs = cl.Buffer(device.context, mf.READ_WRITE, 4 * len(program) * count)
-    outcome = cl.Buffer(device.context, mf.READ_WRITE, 4 * count)
+    words = plan.words
+    words_buffer = device.allocate(words.nbytes)
+    cl.enqueue_copy(device.queue, words_buffer, words, is_blocking=False)
+    device.hold(words)
+    flags = device.allocate(4 * BINARY_SLOTS * count)
+    runs = device.allocate(4 * len(program) * count)
+    outcome = device.allocate(4 * count)
     slots = [memory.slot(name).buffer for name in plan.slots]
     start = time.perf_counter()
     with device.record_launches() as launches:
@@ -66,8 +67,8 @@ def run_fused(
         runs_out = np.empty((count, len(program)), np.uint32)
         outcome_out = np.empty(count, np.uint32)
         for host_array, buffer in ((words_out, flags), (runs_out, runs), (outcome_out, outcome)):
-            cl.enqueue_copy(device.queue, host_array, buffer)
-        device.finish()
+            cl.enqueue_copy(device.queue, host_array, buffer, is_blocking=False)
+        device.finish()  # one wait for the launch and the three read-backs
     report = RunReport("fused", wall_seconds=time.perf_counter() - start)
     report.kernel_seconds["fused"] = device_seconds(launches)
     report.fused_memory = plan.describe()
@@ -100,14 +101,14 @@ def _account(
     model: FpgaModel,
 ) -> None:
     """The report's flags and executed steps from the interpreter's status words and run counts."""
+    fovea_runs, issue_counts = runs.sum(axis=0).tolist(), runs.max(axis=0).tolist()
     for index, instruction in enumerate(program):
-        if instruction.op.unit == "control":  # decided by the soft core, not a unit's op
+        unit = instruction.op.unit
+        if unit == "control":  # decided by the soft core, not a unit's op
             continue
         slot = instruction.target_slot()
         if slot.startswith("b"):
             report.flags[slot] = Flags.from_words(status_words[int(slot[1:])])
-        foveas = int(runs[:, index].sum())
-        issues = int(runs[:, index].max())
-        unit = instruction.op.unit
+        foveas, issues = fovea_runs[index], issue_counts[index]
         fpga_ns = (foveas * model.op_seconds(unit) + issues * model.issue_seconds) * 1e9
         report.steps.append(Executed(index, instruction, foveas, fpga_ns))
