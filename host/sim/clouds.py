@@ -182,14 +182,17 @@ class LayerTexture:
                             borderMode=cv2.BORDER_WRAP)  # fmt: skip
         phi = 0.5 * math.pi * t / layer.evolution_s
         c, s = math.cos(phi), math.sin(phi)
-        field, gradient = cv2.split(cv2.transform(sampled, np.array([[c, s, 0, 0], [0, 0, c, s]])))
+        first, second, first_gradient, second_gradient = cv2.split(sampled)
+        field = cv2.addWeighted(first, c, second, s, 0.0)
         field -= threshold  # opacity before the ramp's clipping
-        core = np.clip(field * np.float32(layer.softness / CORE_DEPTH), 0, 1)
+        gradient = cv2.addWeighted(first_gradient, c * GRADIENT_GAIN, second_gradient,
+                                   s * GRADIENT_GAIN, 0.0)  # fmt: skip
+        core = np.clip(field * np.float32(layer.softness / CORE_DEPTH), 0, 1, out=first)
         np.clip(field, 0, 1, out=field)
-        np.clip(gradient * np.float32(GRADIENT_GAIN), -1, 1, out=gradient)
+        np.clip(gradient, -1, 1, out=gradient)
         mid, half = (layer.top + layer.base) / 2, (layer.top - layer.base) / 2
-        radiance = np.float32(horizon * mid) - np.float32(horizon * half) * gradient
-        radiance -= np.float32(horizon * layer.thick) * core
+        radiance = cv2.addWeighted(gradient, -horizon * half, core, -horizon * layer.thick,
+                                   horizon * mid)  # fmt: skip
         radiance -= sky
         radiance *= field
         sky += radiance

@@ -13,6 +13,8 @@ Geometries (the intruder's direction as seen from the own aircraft):
 ``converging-above``  10 degrees to the right, 4 degrees above
 ``converging-below``  10 degrees to the left, 4 degrees below
 ``overtaking``        3 degrees to the right, level, the intruder flying the same way, slower
+``headon-above``      straight ahead, 3 degrees above (against the clouds, not the horizon)
+``crossing-above``    15 degrees to the left, 6 degrees above
 
 All bearings lie inside one camera of the paper's rig (48 x 64 degrees).
 """
@@ -33,6 +35,8 @@ GEOMETRIES = {
     "converging-above": (10.0, 4.0),
     "converging-below": (-10.0, -4.0),
     "overtaking": (3.0, 0.0),
+    "headon-above": (0.0, 3.0),
+    "crossing-above": (-15.0, 6.0),
 }
 """Bearing (azimuth, elevation) of the intruder in degrees, per geometry."""
 

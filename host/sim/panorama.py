@@ -117,7 +117,10 @@ class PhysicalSky:
             np.repeat(layer.threshold(texel_elevation) / layer.softness, columns, axis=1)
             for layer in layers
         ]
-        self.background = cv2.merge([radiance, *(t.astype(np.float32) for t in thresholds)])
+        channels = [radiance, *(t.astype(np.float32) for t in thresholds)]
+        if len(channels) > 1:  # OpenCV samples 4 channels at once faster than 2 or 3
+            channels += [np.zeros_like(radiance)] * (4 - len(channels))
+        self.background = cv2.merge(channels)
 
     def paint(self, azimuth: np.ndarray, elevation: np.ndarray, t: float) -> np.ndarray:
         """Radiance (grey levels at the nominal exposure, float32) of pixels at the given angles
@@ -130,6 +133,6 @@ class PhysicalSky:
             return background
         channels = cv2.split(background)
         sky = channels[0]
-        for layer, threshold in zip(self.layers, channels[1:], strict=True):
+        for layer, threshold in zip(self.layers, channels[1:], strict=False):
             layer.composite(sky, columns, rows, threshold, t, HORIZON_DN)
         return sky

@@ -38,7 +38,9 @@ from foveacl.sim.traffic import Flyer, birds, distant_aircraft, intruder
 from foveacl.sim.viewing import PixelAngles
 
 COVERED = 0.05
-"""Coverage from which a pixel counts in a ground-truth box (as for the plain renderer)."""
+"""Coverage from which a pixel counts in a ground-truth box (as for the plain renderer); a flyer
+too small for that anywhere (the intruder beyond some 4 km) is boxed by the pixels of at least
+half its largest coverage, so that it has a box in every frame where it is in view."""
 SHAKE_MARGIN_DEG = 0.5
 
 
@@ -80,9 +82,10 @@ def _draw(
     patch = radiance[y0:y1, x0:x1]
     through = float(transmission(distance, visibility))
     patch += cover * np.float32(through) * (np.float32(flyer.intrinsic * HORIZON_DN) - patch)
-    rows, cols = np.nonzero(cover >= COVERED)
-    if not len(rows):
-        return None
+    if cover.max() <= 0:  # smaller than the rays between: the pixel it is in, if in view
+        inside = 0 <= u < camera.width and 0 <= v < camera.height
+        return (int(u), int(v), 1, 1) if inside else None
+    rows, cols = np.nonzero(cover >= min(COVERED, cover.max() / 2))
     return (x0 + int(cols.min()), y0 + int(rows.min()), int(cols.max() - cols.min()) + 1,
             int(rows.max() - rows.min()) + 1)  # fmt: skip
 

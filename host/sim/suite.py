@@ -11,15 +11,25 @@ from 5000 m to 2500 m, where the intruder is 2 to 4 pixels wide and twinkles wit
 position.
 
 Sub-folder names are ``GEOMETRY-SKY``.
+
+``dev``, ``test`` and ``empty``: the evaluation protocol's suites, rendered with physics
+(:mod:`foveacl.sim.protocol`): tune on ``dev``, report on ``test`` and ``empty``.
+
+A suite renders its sequences in ``workers`` processes at once.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
+import cv2
+
 from foveacl.errors import InputValueError
 from foveacl.sim.geometry import Encounter
+from foveacl.sim.protocol import empty_suite, encounter_suite, folder_name
 from foveacl.sim.sequence import Scenario, render
 
 SUITES = {
@@ -49,20 +59,45 @@ SUITES = {
             start=100,
         )
     ],
+    "dev": encounter_suite("dev"),
+    "test": encounter_suite("test"),
+    "empty": empty_suite(),
 }
 
 
-def render_suite(name: str, out: str | Path, **overrides: object) -> list[Path]:
-    """Render every scenario of suite ``name`` into ``out/GEOMETRY-SKY``; return the folders.
+def _folder(scenario: Scenario) -> str:
+    if scenario.physics is None:
+        return f"{scenario.encounter.geometry}-{scenario.sky}"
+    return folder_name(scenario)
 
-    ``overrides`` replace scenario fields (``fps``, ``camera``, ``frames``...) for all of them.
+
+def _single_threaded() -> None:
+    """A worker process: OpenCV on one thread, the workers share the cores."""
+    cv2.setNumThreads(1)
+
+
+def _render(job: tuple[Scenario, Path]) -> Path:
+    scenario, folder = job
+    render(scenario, folder)
+    return folder
+
+
+def render_suite(name: str, out: str | Path, workers: int = 1, **overrides: object) -> list[Path]:
+    """Render every scenario of suite ``name`` into ``out/NAME``; return the folders.
+
+    ``overrides`` replace scenario fields (``fps``, ``camera``, ``frames``...) for all of them;
+    ``workers`` processes render at once (1: in this process).
     """
     if name not in SUITES:
         raise InputValueError(f"suite: expected one of {', '.join(SUITES)}, got {name!r}")
-    folders = []
-    for scenario in SUITES[name]:
-        scenario = replace(scenario, **overrides)
-        folder = Path(out) / f"{scenario.encounter.geometry}-{scenario.sky}"
-        render(scenario, folder)
-        folders.append(folder)
-    return folders
+    if workers < 1:
+        raise InputValueError(f"suite: expected at least one worker, got {workers}")
+    scenarios = [replace(scenario, **overrides) for scenario in SUITES[name]]
+    jobs = [(scenario, Path(out) / _folder(scenario)) for scenario in scenarios]
+    if workers == 1:
+        return [_render(job) for job in jobs]
+    longest_first = sorted(jobs, key=lambda job: -job[0].frame_count)
+    spawn = multiprocessing.get_context("spawn")  # a forked OpenCV can deadlock in its threads
+    with ProcessPoolExecutor(workers, spawn, initializer=_single_threaded) as pool:
+        list(pool.map(_render, longest_first))
+    return [folder for _scenario, folder in jobs]
