@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 INSTALLED := $(VENV)/.installed
 
-.PHONY: demo test bench evaluation lint clean
+.PHONY: demo test bench suites evaluation lint clean
 
 $(INSTALLED): setup.cfg pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,11 +33,21 @@ bench: $(INSTALLED)
 	$(BIN)/python -m pytest bench --benchmark-json=bench/results.json
 	$(BIN)/python -m bench.report bench/results.json bench/RESULTS.md
 
-# the detection targets: both simulator suites, ours beside the CMO baseline (about 30 minutes)
+# the protocol's suites (host/sim/protocol.py): dev (24 encounters) for tuning every default and
+# sweep, test (24 encounters) and empty (10,450 frames of empty sky) for the reported numbers;
+# each renders once (a stamp in its folder), WORKERS processes at a time (about 15 minutes each)
 SUITES := suites
-evaluation: $(INSTALLED)
-	for suite in standard long; do \
-		$(BIN)/foveacl simulate --suite $$suite --out $(SUITES)/$$suite && \
+WORKERS ?= 2
+PROTOCOL := dev test empty
+$(SUITES)/%/.rendered: $(INSTALLED)
+	$(BIN)/foveacl simulate --suite $* --workers $(WORKERS) --out $(SUITES)/$*
+	touch $@
+
+suites: $(foreach suite,$(PROTOCOL),$(SUITES)/$(suite)/.rendered)
+
+# the detection targets, reported on test and empty only: ours beside the CMO baseline
+evaluation: $(SUITES)/test/.rendered $(SUITES)/empty/.rendered
+	for suite in test empty; do \
 		$(BIN)/foveacl evaluate $(SUITES)/$$suite --baseline cmo --out bench/evaluation/$$suite \
 			|| exit 1; \
 	done

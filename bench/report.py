@@ -223,6 +223,9 @@ def render_pipeline(path: Path) -> list[str]:
 SUITES = {
     "standard": "the standard suite: 12 encounters (3 geometries x 4 skies), 3200 m to 450 m",
     "long": "the long-range suite: 4 encounters from 5000 m to 2500 m",
+    "test": "the test suite (physics): 24 encounters from 5-8 km to 450 m at 10-40 km visibility",
+    "empty": "the empty suite (physics): 10,450 frames of cloud edges, terrain and glare, no "
+    "intruder",
 }
 
 
@@ -282,7 +285,8 @@ def render_evaluation(folder: Path) -> list[str]:
         "",
         "## Detection on the simulator's suites (`make evaluation`)",
         "",
-        "`foveacl simulate --suite NAME --out suites/NAME`, then `foveacl evaluate suites/NAME "
+        "`foveacl simulate --suite NAME --out suites/NAME` (defaults are tuned on `dev` only), "
+        "then `foveacl evaluate suites/NAME "
         "--baseline cmo --out bench/evaluation/NAME`: foveacl's detector with its defaults "
         "(`default`) beside the CMO baseline (`baseline-cmo`), both through the same tracker; a "
         "first detection is the first frame a confirmed track is paired with the intruder. "

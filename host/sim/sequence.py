@@ -1,5 +1,8 @@
 """Rendering an encounter to frames, MOTChallenge ground truth and per-frame metadata.
 
+This is the plain renderer; a scenario with ``physics`` goes to :mod:`foveacl.sim.physical`
+instead (same folder layout, JPEG frames, the physical effects and more metadata).
+
 The camera is a pinhole, ``width`` x ``height`` pixels at ``deg_per_px`` at the centre (default: one
 of the paper's 1.2 MP cameras, portrait, 960 x 1280 at 0.05 degrees), looking forward.  It shakes
 with the airframe: yaw, pitch and roll each follow an Ornstein-Uhlenbeck process (time constant
