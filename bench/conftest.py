@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 
 import pytest
 
@@ -42,3 +43,9 @@ def _run_order(item: pytest.Item) -> int:
     """0 for a module of the default device alone, else 1 + its place in :data:`LAST`."""
     name = item.module.__name__.rsplit(".", 1)[-1]
     return 1 + LAST.index(name) if name in LAST else 0
+
+
+def pytest_benchmark_update_machine_info(config: pytest.Config, machine_info: dict) -> None:
+    """The load averages as the run ends (1, 5, 15 minutes): on a shared machine, how much other
+    work the benchmarks ran beside."""
+    machine_info["load_average"] = list(os.getloadavg())

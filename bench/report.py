@@ -480,12 +480,15 @@ def _command(results: Path, output: Path) -> str:
     """The commands that made a partial run's sections: its benchmark modules, this report."""
     data = json.loads(results.read_text())
     modules = sorted({e["fullname"].split("::")[0] for e in data["benchmarks"]})
-    cpu = data.get("machine_info", {}).get("cpu", {})
+    machine = data.get("machine_info", {})
+    cpu = machine.get("cpu", {})
+    load = machine.get("load_average")
+    shared = f", load average {load[1]:.1f} over the run's last 5 minutes" if load else ""
     return (
         f"python -m pytest {' '.join(modules)} --benchmark-json={results}; "
         f"python -m bench.report {results} {output}` (one run; CPU: "
         f"{cpu.get('brand_raw', platform.processor() or 'unknown')}, {cpu.get('count', '?')} "
-        "cores"
+        f"cores{shared}"
     )
 
 
