@@ -123,8 +123,10 @@ def test_a_point_moving_with_its_textured_background_is_never_confirmed():
 
 
 def test_a_point_holding_its_bearing_against_a_drifting_background_is_confirmed():
-    confirmed = _run(Tracker(RIG, 20.0), 80, 0.0, 0.3, 5.0)
-    assert confirmed and 10 <= confirmed[0] <= 30
+    # 0.5 deg/s against it: 10 times the rate tolerance, above the chi-square's 8 of them
+    confirmed = _run(Tracker(RIG, 20.0), 80, 0.0, 0.5, 5.0)
+    hits = TrackerParams().against_background_hits  # the test is taken on that many
+    assert confirmed and hits <= confirmed[0] <= hits + 20
 
 
 def test_on_flat_sky_the_m_of_n_rule_alone_confirms():

@@ -93,8 +93,27 @@ def test_among_clutter_a_point_that_holds_its_bearing_and_does_not_grow_is_never
 
 
 def test_among_clutter_an_approaching_point_is_confirmed_once_it_grows():
-    confirmed = _clutter_run(None, _approach_contrast)
-    assert confirmed and 20 <= confirmed[0] <= 80
+    """From 2 km at 100 m/s ln|c| grows at 0.1/s and more: confirmed once the window holds
+    growth_min_hits detections, within a few seconds more for the standard error."""
+    confirmed = _clutter_run(None, lambda t: _approach_contrast(t, start_range=2000.0))
+    hits = TrackerParams().growth_min_hits
+    assert confirmed and hits <= confirmed[0] <= hits + 60
+
+
+def test_a_fragment_that_wanders_for_long_and_then_grows_a_little_is_not_confirmed():
+    """Over its window a fragment grows as fast as an approach, but not over its 20 s of life."""
+    confirmed = _clutter_run(
+        None, lambda t: -30.0 * (1.0 if t < 16 else math.exp(0.12 * (t - 16))), frames=440
+    )
+    assert confirmed == []
+
+
+def test_lifelong_growth_is_the_slope_since_the_first_detection():
+    looming = Looming(window_s=1.0)
+    for frame in range(100):
+        looming.add(frame / FPS, 10 * math.exp(0.05 * frame / FPS))
+    assert looming.lifelong_slope() == pytest.approx(0.05)
+    assert looming.growth().points == 20
 
 
 def test_among_clutter_a_point_moving_against_the_sky_is_confirmed():

@@ -12,7 +12,13 @@ with ``tau = R / v`` the time to collision: about 0.07 a second at 3 km and 100 
 A fragment's contrast wanders with its cloud's evolution and does not grow for long.
 
 :class:`Looming` keeps the times and ``ln|contrast|`` of a track's detections and fits a line
-to those of the last ``window_s`` seconds.  The slope's standard error comes from the residuals,
+to those of the last ``window_s`` seconds; it also keeps the sums of a line through every one of
+them since the track began (:meth:`Looming.lifelong_slope`).  A fragment that lives for half a
+minute and wanders can show a few seconds of steep growth, but over its life it hardly grows;
+an aircraft's growth only steepens as it comes closer, so over its track's life it grew at least
+half as fast as it does now when it was first seen at no more than about twice its range.
+
+The window's slope has a standard error from the residuals,
 with the number of points reduced for their correlation from frame to frame (a fragment's contrast
 drifts slowly, which would otherwise read as many independent measurements):
 ``n_eff = n (1 - r1) / (1 + r1)``, ``r1`` the residuals' lag-one autocorrelation (at least 0).
@@ -47,12 +53,28 @@ class Looming:
 
     window_s: float
     samples: deque[tuple[float, float]] = field(default_factory=deque)
+    sums: list[float] = field(default_factory=lambda: [0.0] * 5)
+    """n, sum t, sum y, sum t^2, sum t y over the whole life (t from the first detection)."""
+    first_time: float | None = None
 
     def add(self, time: float, contrast: float) -> None:
         """One detection's ``contrast`` (gray levels, either sign, not 0) at ``time`` (s)."""
-        self.samples.append((time, math.log(max(abs(contrast), 1e-6))))
+        value = math.log(max(abs(contrast), 1e-6))
+        self.samples.append((time, value))
         while self.samples and self.samples[0][0] <= time - self.window_s:
             self.samples.popleft()
+        if self.first_time is None:
+            self.first_time = time
+        t = time - self.first_time
+        for index, term in enumerate((1.0, t, value, t * t, t * value)):
+            self.sums[index] += term
+
+    def lifelong_slope(self) -> float:
+        """The slope (1/s) of the line through every ``ln|contrast|`` since the first detection;
+        0 with fewer than 2 points or no spread in time."""
+        n, st, sy, stt, sty = self.sums
+        spread = n * stt - st * st
+        return (n * sty - st * sy) / spread if n >= 2 and spread > 1e-12 else 0.0
 
     def growth(self) -> Growth:
         """The line through the window's ``(time, ln|contrast|)``; an infinite standard error

@@ -68,12 +68,12 @@ class TrackerParams:
         from which a detection's background counts as textured, its motion defined (cloud,
         terrain): 1, twice flat sky's; ``inf`` turns the background test off.
     against_background_chi2 : float
-        A track most of whose detections had a textured background is confirmed only once its
-        motion differs from its background's by this chi-square (2 degrees of freedom; 16 is the
-        0.03% point): a cloud's fragment moves with its cloud
-        (:mod:`foveacl.track.relative_motion`).
+        A track is confirmed by its motion once that differs from its background's by this
+        chi-square (2 degrees of freedom): a cloud's fragment moves with its cloud
+        (:mod:`foveacl.track.relative_motion`).  64 (8 standard errors): a fragment's centroid
+        wanders as its cloud evolves, and thousands of candidates are tested every frame.
     against_background_hits : int
-        Fewest detections on which that test is taken.
+        Fewest detections on which that test is taken: 40, 2 s at 20 Hz.
     background_radius : float
         A detection whose own background is flat takes the background motion of the textured
         ones within this many pixels in its frame (a wisp beside its cloud), 64 by default.
@@ -83,18 +83,23 @@ class TrackerParams:
         bias over its 4 frames.
     growth_window_s : float
         Seconds of a track's recent contrasts that its growth is fitted to
-        (:mod:`foveacl.track.looming`): 4.
+        (:mod:`foveacl.track.looming`): 8.
     growth_min_hits : int
-        Fewest detections in that window for the growth to count: 20, a second at 20 Hz.
+        Fewest detections in that window for the growth to count: 60, 3 s at 20 Hz.
     min_growth : float
-        Growth of ``ln|contrast|`` per second from which a track among clutter that moves with
-        its background is confirmed as approaching: 0.05, ``2 / tau`` for a time to collision
-        ``tau`` of 40 s (twice the paper's 20 s of warning).
+        Growth of ``ln|contrast|`` per second from which a track that holds its bearing with its
+        background is confirmed as approaching: 0.08, ``2 / tau`` for a time to collision ``tau``
+        of 25 s (the paper's 20 s of warning, and a margin); over the track's whole life it must
+        have grown by at least half that (:meth:`~foveacl.track.looming.Looming.lifelong_slope`).
     growth_sigmas : float
-        Standard errors by which that growth must exceed 0: 3.
+        Standard errors by which that growth must exceed 0: 5.
+    clear_surroundings : float
+        A track fewer than this share of whose detections had clutter about them is confirmed
+        by its detections alone (M-of-N): 0.5; 0 asks every track for motion or growth.
     max_pending_frames : int
         Frames a track may wait for those tests, while it keeps ``confirm_hits`` detections in
-        every ``confirm_window`` frames, before it is dropped: 200, 10 s at 20 Hz.
+        every ``confirm_window`` frames, before it is dropped: 600, 30 s at 20 Hz (an aircraft
+        seen at 6 km and closing at 100 m/s reaches 3 km in that time).
 
     Raises
     ------
@@ -115,15 +120,16 @@ class TrackerParams:
     ttc_min_points: int = 10
     size_bias_px: float = 0.0
     background_texture: float = 1.0
-    against_background_chi2: float = 16.0
-    against_background_hits: int = 10
+    against_background_chi2: float = 64.0
+    against_background_hits: int = 40
     background_rate_tolerance: float = 0.05
     background_radius: float = 64.0
-    growth_window_s: float = 4.0
-    growth_min_hits: int = 20
-    min_growth: float = 0.05
-    growth_sigmas: float = 3.0
-    max_pending_frames: int = 200
+    growth_window_s: float = 8.0
+    growth_min_hits: int = 60
+    min_growth: float = 0.08
+    growth_sigmas: float = 5.0
+    clear_surroundings: float = 0.5
+    max_pending_frames: int = 600
 
     def __post_init__(self) -> None:
         for field in fields(self):
@@ -150,7 +156,7 @@ class TrackerParams:
         self._require("against_background_hits", self.against_background_hits >= 3, "at least 3")
         self._require("growth_window_s", self.growth_window_s > 0, "a positive value")
         self._require("growth_min_hits", self.growth_min_hits >= 4, "at least 4")
-        for name in ("min_growth", "growth_sigmas"):
+        for name in ("min_growth", "growth_sigmas", "clear_surroundings"):
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
         self._require(
             "max_pending_frames",

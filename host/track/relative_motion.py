@@ -20,11 +20,13 @@ detections averages away: the probe's sub-pixel bias, and a fragment that slides
 A detection whose own background is flat takes the motion of the textured backgrounds near it in
 its frame (a wisp beside its cloud), and where there are none, the camera's own motion: that of
 whatever lies at the sky's distance and holds its bearing (an isolated cloudlet on clear sky).
-Such a reference only matters among clutter: a track whose surroundings are clear sky
-(:attr:`~foveacl.detect.detection.BackgroundMotion.surroundings`) is confirmed by its
-detections alone, since nothing there could make a persistent false one.  Among clutter, a track
-that moves with its reference is confirmed only once it looms (:mod:`foveacl.track.looming`): an
-aircraft on a collision course holds its bearing like the clouds behind it, but grows.
+A track whose surroundings (:attr:`~foveacl.detect.detection.BackgroundMotion.surroundings`)
+were clear for all but a share ``clear_surroundings`` of its detections is confirmed by its
+detections alone.  Any other track that moves with its reference is confirmed only once it looms
+(:mod:`foveacl.track.looming`): an aircraft on a collision course holds its bearing like the
+clouds behind it, but grows.  An isolated cloudlet on clear sky also holds its bearing and
+persists like a distant aircraft: ``clear_surroundings`` 0 asks every track for that evidence
+(fewer false tracks, later confirmations; ``bench/evaluation`` has both).
 """
 
 from __future__ import annotations
@@ -115,18 +117,23 @@ class RelativeMotion:
 
 
 def may_confirm(
-    relative: RelativeMotion, growth: Growth, params: TrackerParams, probed: bool
+    relative: RelativeMotion,
+    growth: Growth,
+    lifelong_growth: float,
+    params: TrackerParams,
+    probed: bool,
 ) -> bool:
-    """Whether a track may be confirmed as far as its background goes: clear sky about it, or
-    among clutter a motion against its reference (``against_background_chi2``) or a growth of
-    its contrast (``min_growth`` per second, ``growth_sigmas`` standard errors).
+    """Whether a track may be confirmed as far as its background goes: clear surroundings
+    (``clear_surroundings``), a motion against its reference (``against_background_chi2``), or a
+    growth of its contrast (``min_growth`` per second in the window by ``growth_sigmas`` standard
+    errors, and half ``min_growth`` over its life: ``lifelong_growth``).
 
     ``probed``: the detector reports backgrounds, so three of the track's detections must have
     been probed first.
     """
     if relative.measured < 3:
         return not probed
-    if relative.cluttered_fraction < 0.5:
+    if relative.cluttered_fraction < params.clear_surroundings:
         return True
     if len(relative.background_rates) >= params.against_background_hits and (
         relative.chi2() >= params.against_background_chi2
@@ -136,6 +143,7 @@ def may_confirm(
         growth.points >= params.growth_min_hits
         and growth.slope >= params.min_growth
         and growth.z >= params.growth_sigmas
+        and lifelong_growth >= params.min_growth / 2
     )
 
 

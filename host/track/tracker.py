@@ -289,7 +289,7 @@ class Tracker:
 
     def _survives(self, track: _Track, frame: int) -> bool:
         """Whether ``track`` lives on after ``frame``; confirms a tentative one with enough hits
-        and, among clutter, motion against its background or growth."""
+        and motion against its background or growth."""
         params = self.params
         if track.track_id:
             return track.misses <= params.max_coast
@@ -300,8 +300,9 @@ class Tracker:
         elif sum(track.recent) < params.confirm_hits or age > params.max_pending_frames:
             return False  # waited for the background test, and lost the detections or the time
         if track.hits >= params.confirm_hits and may_confirm(
-            track.relative, track.looming.growth(), params, self._probed_backgrounds
-        ):
+            track.relative, track.looming.growth(), track.looming.lifelong_slope(), params,
+            self._probed_backgrounds,
+        ):  # fmt: skip
             self._confirm(track)
         return True
 
