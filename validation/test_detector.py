@@ -46,11 +46,10 @@ def test_the_intruder_is_confirmed_and_followed(encounter, detector):
     assert result.rows.shape[1] == 10 and (result.rows[:, 8:] == -1).all()
     ttc = result.rows[:, 7]  # the track's time to collision, -1 while it has none
     assert ((ttc == -1) | (ttc > 0)).all()
-    estimates = {t.frame: t.time_to_collision for t in result.tracks}
-    for frame, value in zip(result.rows[:, 0], ttc, strict=True):
-        assert value == pytest.approx(estimates[frame]) or (
-            value == -1 and not estimates[frame] > 0
-        )
+    estimates = {(t.frame, t.track_id): t.time_to_collision for t in result.tracks}
+    for frame, track, value in zip(result.rows[:, 0], result.rows[:, 1], ttc, strict=True):
+        estimate = estimates[int(frame), int(track)]
+        assert value == pytest.approx(estimate) or (value == -1 and not estimate > 0)
     ids = set(result.rows[:, 1].astype(int))
     assert ids == {1}, f"expected one confirmed track, got {ids}"
     assert result.rows[0, 0] <= 8  # confirmed within 8 frames (4 of 6 needed)
