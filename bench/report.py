@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import platform
 import sys
 from collections import defaultdict
@@ -242,63 +243,108 @@ def _csv(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
+def _number(text: str) -> float:
+    return float(text) if text not in ("", None) else math.nan
+
+
+def _far_share(report: Path, name: str, min_visibility_km: float = 15.0) -> tuple[float, int]:
+    """The share of encounters at visibility >= ``min_visibility_km`` confirmed at 2 km or more
+    (``conditions.csv``), and how many encounters that is; NaN, 0 without conditions."""
+    if not (report / "conditions.csv").is_file():
+        return math.nan, 0
+    confirmed = encounters = 0.0
+    for row in _csv(report / "conditions.csv"):
+        if row["set"] != name or row["condition"] != "visibility":
+            continue
+        if float(row["value"].split()[0]) >= min_visibility_km:
+            count = int(row["encounters"])
+            encounters += count
+            confirmed += _number(row["confirmed >= 2 km"]) * count if count else 0.0
+    return (confirmed / encounters if encounters else math.nan), int(encounters)
+
+
+TARGET_SUITES = ("test", "empty")
+"""The suites issue 11's targets are reported on (the others are kept for continuity)."""
+
+
+def _percent(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.0%}"
+
+
+def _suite_lines(report: Path, title: str, targets: bool) -> list[str]:
+    """One suite's table and, with ``targets``, its verdicts against issue 11's targets."""
+    sets = {row["set"]: row for row in _csv(report / "summary.csv")}
+    lines = [
+        "",
+        f"### On {title}",
+        "",
+        "| set | detector | detected | at >= 2 km (V >= 15 km) | median first range (m) | "
+        "TTC RMS 0.5-1 km | false tracks | frames | false tracks / 10k frames | "
+        "false tracks / h |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    found = {}
+    for name, row in sets.items():
+        share, counted = _far_share(report, name)
+        frames = sum(int(r["frames"]) for r in _csv(report / name / "metrics.csv")[:-1])
+        false_tracks = int(_csv(report / name / "metrics.csv")[-1]["false tracks"])
+        per_10k = false_tracks / frames * 1e4 if frames else math.nan
+        first, ttc = _number(row["first range (m)"]), _number(row.get("TTC RMS", ""))
+        found[name] = (share, per_10k, first, ttc, int(row["encounters"] or 0))
+        lines.append(
+            f"| {name} | {row['detector']} | {row['detected']} / {row['encounters']} | "
+            f"{_percent(share)} of {counted} | {first:,.0f} | {_percent(ttc)} | {false_tracks} | "
+            f"{frames:,} | {per_10k:.1f} | {_number(row['false tracks/h']):,.0f} |"
+        )
+    ours, cmo = found.get("default"), found.get("baseline-cmo")
+    if ours is None or not targets:
+        return lines
+    lines.append("")
+    if ours[4]:
+        lines += [
+            f"- confirmed at 2,000 m or more (visibility >= 15 km) in {ours[0]:.0%} of "
+            f"encounters, target >= 90%: **{_verdict(ours[0], 0.9, at_least=True)}**",
+            f"- median first confirmation {ours[2]:,.0f} m, target >= 3,000 m: "
+            f"**{_verdict(ours[2], 3000.0, at_least=True)}**",
+            f"- time to collision {ours[3]:.0%} RMS between 500 and 1,000 m, target <= 15%: "
+            f"**{_verdict(ours[3], 0.15)}**",
+        ]
+    lines.append(
+        f"- {ours[1]:.1f} false tracks per 10,000 frames, target <= 1: **{_verdict(ours[1], 1.0)}**"
+    )
+    if cmo is not None and ours[4]:
+        beyond = ours[2] >= 1.1 * cmo[2] and ours[1] <= cmo[1]
+        lines.append(
+            f"- median first range {ours[2]:,.0f} m against CMO's {cmo[2]:,.0f} m "
+            f"({ours[2] / cmo[2]:.2f}x), at {ours[1]:.1f} against {cmo[1]:.1f} false tracks per "
+            f"10,000 frames; target >= 1.1x at no more false tracks: "
+            f"**{'met' if beyond else 'MISSED'}**"
+        )
+    elif cmo is not None:
+        lines.append(f"- CMO through the same tracker: {cmo[1]:.1f} false tracks per 10,000 frames")
+    return lines
+
+
 def render_evaluation(folder: Path) -> list[str]:
     """The detection section: ``make evaluation``'s reports, ours beside the CMO baseline."""
     lines = []
     for suite, title in SUITES.items():
         report = folder / suite
-        if not (report / "summary.csv").is_file():
-            continue
-        sets = {row["set"]: row for row in _csv(report / "summary.csv")}
-        lines += [
-            "",
-            f"### On {title}",
-            "",
-            "| set | detector | detected | median first range (m) | median first TTC (s) | "
-            "false tracks | frames | false tracks / 1000 frames | false alarms / h |",
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|",
-        ]
-        verdicts = {}
-        for name, row in sets.items():
-            total = _csv(report / name / "metrics.csv")[-1]
-            frames, false_tracks = int(total["frames"]), int(total["false tracks"])
-            ranges = [
-                float(e["first_range"] or "nan") for e in _csv(report / name / "encounters.csv")
-            ]
-            verdicts[name] = (ranges, false_tracks / frames * 1000, float(row["first range (m)"]))
-            lines.append(
-                f"| {name} | {row['detector']} | {row['detected']} / {row['encounters']} | "
-                f"{float(row['first range (m)']):,.0f} | {float(row['first TTC (s)']):.1f} | "
-                f"{false_tracks} | {frames:,} | {false_tracks / frames * 1000:.2f} | "
-                f"{float(row['FA/h']):,.0f} |"
-            )
-        ours, cmo = verdicts.get("default"), verdicts.get("baseline-cmo")
-        if ours is None or cmo is None:
-            continue
-        share = sum(r >= 2000 for r in ours[0]) / len(ours[0])
-        beyond = ours[2] > cmo[2] and ours[1] <= cmo[1]
-        lines += [
-            "",
-            f"- confirmed at 2000 m or more in {share:.0%} of encounters, target >= 90%: "
-            f"**{_verdict(share, 0.9, at_least=True)}**",
-            f"- {ours[1]:.2f} false confirmed tracks per 1000 frames, target <= 1: "
-            f"**{_verdict(ours[1], 1.0)}**",
-            f"- median first-detection range {ours[2]:,.0f} m against CMO's {cmo[2]:,.0f} m, with "
-            f"{ours[1]:.2f} against {cmo[1]:.2f} false tracks per 1000 frames; target: beyond "
-            f"CMO's at equal or fewer false alarms: **{'met' if beyond else 'MISSED'}**",
-        ]
+        if (report / "summary.csv").is_file():
+            lines += _suite_lines(report, title, suite in TARGET_SUITES)
     if not lines:
         return []
     return [
         "",
         "## Detection on the simulator's suites (`make evaluation`)",
         "",
-        "`foveacl simulate --suite NAME --out suites/NAME` (defaults are tuned on `dev` only), "
+        "`foveacl simulate --suite NAME --out suites/NAME` (every default is tuned on `dev` only), "
         "then `foveacl evaluate suites/NAME "
         "--baseline cmo --out bench/evaluation/NAME`: foveacl's detector with its defaults "
         "(`default`) beside the CMO baseline (`baseline-cmo`), both through the same tracker; a "
         "first detection is the first frame a confirmed track is paired with the intruder. "
-        "Tables and plots: `bench/evaluation/NAME/`.",
+        "Tables, per-condition tables and plots (detection rate against range, per visibility; "
+        "first-confirmation ranges; the trade-off): `bench/evaluation/NAME/`.",
         *lines,
     ]
 
