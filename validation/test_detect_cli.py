@@ -38,8 +38,12 @@ def test_tracks_report_overlay_and_contact_sheet(frames, tmp_path, capsys):
     ])  # fmt: skip
     assert status == 0
     rows = read_rows(out)
-    assert rows.shape[1] == 10 and set(rows[:, 1]) == {1} and (rows[:, 7:] == -1).all()
+    assert rows.shape[1] == 10 and set(rows[:, 1]) == {1} and (rows[:, 8:] == -1).all()
     report = json.loads((tmp_path / "report.json").read_text())
+    ttc = rows[:, 7]  # the track's time to collision, -1 while it has none
+    assert ((ttc == -1) | (ttc > 0)).all()
+    last = report["tracks"][0]["time_to_collision"]  # the report's, of the last frame
+    assert ttc[-1] == (pytest.approx(last, abs=1e-3) if last else -1)
     assert report["frames"] == 24 and report["skipped"] == [] and report["stopped"] is None
     assert report["rows"] == len(rows) and [t["id"] for t in report["tracks"]] == [1]
     assert set(report["stage_seconds"]) >= {"preprocess", "fovea_program", "tracking"}

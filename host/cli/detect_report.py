@@ -58,10 +58,14 @@ class FramesDone:
 
 
 def rows_text(rows: list[tuple[float, ...]]) -> bytes:
-    """The rows as lines of a MOTChallenge result file."""
+    """The rows as lines of a MOTChallenge result file, the time to collision (s, -1: none) in
+    the eighth column."""
     text = io.StringIO()
-    for frame, track, x, y, w, h, conf, *_unused in rows:
-        text.write(f"{frame},{track},{x:.2f},{y:.2f},{w:.2f},{h:.2f},{conf:.4f},-1,-1,-1\n")
+    for frame, track, x, y, w, h, conf, ttc, *_unused in rows:
+        ttc_field = f"{ttc:.3f}" if ttc > 0 else "-1"
+        text.write(
+            f"{frame},{track},{x:.2f},{y:.2f},{w:.2f},{h:.2f},{conf:.4f},{ttc_field},-1,-1\n"
+        )
     return text.getvalue().encode()
 
 
