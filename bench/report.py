@@ -271,6 +271,10 @@ def _percent(value: float) -> str:
     return "n/a" if math.isnan(value) else f"{value:.0%}"
 
 
+def _metres(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{value:,.0f}"
+
+
 def _suite_lines(report: Path, title: str, targets: bool) -> list[str]:
     """One suite's table and, with ``targets``, its verdicts against issue 11's targets."""
     sets = {row["set"]: row for row in _csv(report / "summary.csv")}
@@ -293,7 +297,7 @@ def _suite_lines(report: Path, title: str, targets: bool) -> list[str]:
         found[name] = (share, per_10k, first, ttc, int(row["encounters"] or 0))
         lines.append(
             f"| {name} | {row['detector']} | {row['detected']} / {row['encounters']} | "
-            f"{_percent(share)} of {counted} | {first:,.0f} | {_percent(ttc)} | {false_tracks} | "
+            f"{_percent(share)} of {counted} | {_metres(first)} | {_percent(ttc)} | {false_tracks} | "
             f"{frames:,} | {per_10k:.1f} | {_number(row['false tracks/h']):,.0f} |"
         )
     ours, cmo = found.get("default"), found.get("baseline-cmo")
