@@ -297,8 +297,8 @@ def _suite_lines(report: Path, title: str, targets: bool) -> list[str]:
         found[name] = (share, per_10k, first, ttc, int(row["encounters"] or 0))
         lines.append(
             f"| {name} | {row['detector']} | {row['detected']} / {row['encounters']} | "
-            f"{_percent(share)} of {counted} | {_metres(first)} | {_percent(ttc)} | {false_tracks} | "
-            f"{frames:,} | {per_10k:.1f} | {_number(row['false tracks/h']):,.0f} |"
+            f"{_percent(share)} of {counted} | {_metres(first)} | {_percent(ttc)} | "
+            f"{false_tracks} | {frames:,} | {per_10k:.1f} | {_number(row['false tracks/h']):,.0f} |"
         )
     ours, cmo = found.get("default"), found.get("baseline-cmo")
     if ours is None or not targets:
