@@ -26,7 +26,7 @@ detections alone.  Any other track that moves with its reference is confirmed on
 (:mod:`foveacl.track.looming`): an aircraft on a collision course holds its bearing like the
 clouds behind it, but grows.  An isolated cloudlet on clear sky also holds its bearing and
 persists like a distant aircraft: ``clear_surroundings`` 0 asks every track for that evidence
-(fewer false tracks, later confirmations; ``bench/evaluation`` has both).
+(fewer false tracks, later confirmations: ``bench/evaluation/dev-sweeps.md``).
 """
 
 from __future__ import annotations
