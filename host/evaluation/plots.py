@@ -22,7 +22,7 @@ from matplotlib.patches import Rectangle
 
 from foveacl.evaluation.groundtruth import GroundTruth
 from foveacl.evaluation.metrics import SequenceEvaluation
-from foveacl.evaluation.tables import Report
+from foveacl.evaluation.tables import Report, condition_groups, summed_range_bins
 
 CROP = 96
 """Side in pixels of the crops around the intruder."""
@@ -47,11 +47,7 @@ def detection_rate_plot(report: Report, range_bin: float) -> bytes:
     figure = Figure(figsize=(7, 4.5), layout="constrained")
     axes = figure.subplots()
     for s in report.sets:
-        edges = [e for e, (_hits, total) in s.range_bins.items() if total]
-        rates = [s.range_bins[e][0] / s.range_bins[e][1] for e in edges]
-        if edges:
-            centres = [(e + range_bin / 2) / 1000 for e in edges]
-            axes.plot(centres, rates, marker="o", label=s.parameters.name)
+        _plot_rates(axes, s.range_bins, range_bin, s.parameters.name)
     axes.set(xlabel="range (km)", ylabel="detection rate", ylim=(-0.03, 1.03))
     axes.set_title(f"Detection rate per {range_bin:g} m of range, frames with the intruder in view")
     axes.grid(alpha=0.3)
@@ -66,25 +62,24 @@ def detection_rate_by_condition_plot(report: Report, range_bin: float, key: str)
     axes = figure.subplots()
     lines = 0
     for s in report.sets:
-        parts = [o.evaluation for o in s.outcomes if o.evaluation is not None]
-        for value in sorted({p.conditions[key] for p in parts if key in p.conditions}):
-            bins: dict[float, list[int]] = {}
-            for part in (p for p in parts if p.conditions.get(key) == value):
-                for edge, (hits, total) in part.range_bins.items():
-                    counts = bins.setdefault(edge, [0, 0])
-                    counts[0] += hits
-                    counts[1] += total
-            edges = sorted(e for e, (_hits, total) in bins.items() if total)
-            if edges:
-                axes.plot([(e + range_bin / 2) / 1000 for e in edges],
-                          [bins[e][0] / bins[e][1] for e in edges], marker="o",
-                          label=f"{s.parameters.name}, {key} {value}")  # fmt: skip
-                lines += 1
+        for value, parts in condition_groups(s, key).items():
+            bins = summed_range_bins(parts)
+            lines += _plot_rates(axes, bins, range_bin, f"{s.parameters.name}, {key} {value}")
     axes.set(xlabel="range (km)", ylabel="detection rate", ylim=(-0.03, 1.03))
     axes.set_title(f"Detection rate per {range_bin:g} m of range, by {key}")
     axes.grid(alpha=0.3)
     _legend(axes, lines)
     return _png(figure)
+
+
+def _plot_rates(axes, bins: dict[float, tuple[int, int]], range_bin: float, label: str) -> bool:
+    """One line of detection rate per range bin (km at the bins' centres); False when no bin
+    holds an annotation."""
+    edges = [e for e, (_hits, total) in bins.items() if total]
+    if edges:
+        axes.plot([(e + range_bin / 2) / 1000 for e in edges],
+                  [bins[e][0] / bins[e][1] for e in edges], marker="o", label=label)  # fmt: skip
+    return bool(edges)
 
 
 def first_detection_plot(report: Report) -> bytes:

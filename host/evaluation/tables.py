@@ -152,15 +152,29 @@ def _encounter_columns(encounters: Sequence[Encounter]) -> dict[str, object]:
     }  # fmt: skip
 
 
+def summed_range_bins(parts: Sequence[SequenceEvaluation]) -> dict[float, tuple[int, int]]:
+    """The sequences' range bins added up: lower edge -> (paired boxes, annotated boxes)."""
+    bins: dict[float, tuple[int, int]] = {}
+    for part in parts:
+        for edge, (hits, total) in part.range_bins.items():
+            old = bins.get(edge, (0, 0))
+            bins[edge] = (old[0] + hits, old[1] + total)
+    return dict(sorted(bins.items()))
+
+
+def condition_groups(report: SetReport, key: str) -> dict[str, list[SequenceEvaluation]]:
+    """The set's evaluated sequences by their value of condition ``key``, values in order."""
+    parts = [o.evaluation for o in report.outcomes if o.evaluation is not None]
+    values = sorted({p.conditions[key] for p in parts if key in p.conditions})
+    return {value: [p for p in parts if p.conditions.get(key) == value] for value in values}
+
+
 def condition_rows(report: SetReport) -> list[dict[str, object]]:
     """Per sky, visibility and intruder value of the set's sequences: sequences, frames, the
     encounter columns, false tracks and their rates; none when no sequence names a condition."""
-    parts = [o.evaluation for o in report.outcomes if o.evaluation is not None]
     rows = []
     for key in CONDITION_KEYS:
-        values = sorted({p.conditions[key] for p in parts if key in p.conditions})
-        for value in values:
-            mine = [p for p in parts if p.conditions.get(key) == value]
+        for value, mine in condition_groups(report, key).items():
             frames = sum(p.frames for p in mine)
             false_tracks = sum(p.false_tracks for p in mine)
             row: dict[str, object] = {
@@ -204,12 +218,7 @@ def set_report(parameters: ParameterSet, outcomes: Sequence[Outcome], width: flo
     """The table of one parameter set from its jobs' outcomes (``width``: the range bins')."""
     done = [o for o in outcomes if o.evaluation is not None]
     parts = [o.evaluation for o in done]
-    bins: dict[float, tuple[int, int]] = {}
-    for part in parts:
-        for edge, (hits, total) in part.range_bins.items():
-            old = bins.get(edge, (0, 0))
-            bins[edge] = (old[0] + hits, old[1] + total)
-    bins = dict(sorted(bins.items()))
+    bins = summed_range_bins(parts)
     rows = []
     if parts:
         mot = _mot_metrics(parts)
