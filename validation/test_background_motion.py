@@ -129,12 +129,17 @@ def test_a_point_holding_its_bearing_against_a_drifting_background_is_confirmed(
     assert confirmed and hits <= confirmed[0] <= hits + 20
 
 
-def test_on_flat_sky_the_m_of_n_rule_alone_confirms():
-    confirmed = _run(Tracker(RIG, 20.0), 20, 0.3, 0.3, 0.1)
+def test_by_default_a_point_on_flat_sky_needs_more_than_its_detections():
+    # an isolated cloudlet on clear sky holds its bearing and persists like an aircraft
+    assert _run(Tracker(RIG, 20.0), 20, 0.3, 0.3, 0.1) == []
+
+
+def test_on_flat_sky_the_m_of_n_rule_alone_confirms_where_asked():
+    confirmed = _run(Tracker(RIG, 20.0, TrackerParams(clear_surroundings=0.5)), 20, 0.3, 0.3, 0.1)
     assert confirmed[0] == 4
 
 
 def test_the_background_test_can_be_turned_off():
-    params = TrackerParams(background_texture=float("inf"))
+    params = TrackerParams(background_texture=float("inf"), clear_surroundings=0.5)
     confirmed = _run(Tracker(RIG, 20.0, params), 20, 0.3, 0.3, 5.0)
     assert confirmed[0] == 4

@@ -32,6 +32,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from foveacl.track.line_sums import LineSums
+
 
 @dataclass(frozen=True)
 class Growth:
@@ -53,8 +55,8 @@ class Looming:
 
     window_s: float
     samples: deque[tuple[float, float]] = field(default_factory=deque)
-    sums: list[float] = field(default_factory=lambda: [0.0] * 5)
-    """n, sum t, sum y, sum t^2, sum t y over the whole life (t from the first detection)."""
+    lifelong: LineSums = field(default_factory=lambda: LineSums(1))
+    """Every ``(t, ln|contrast|)`` of the track's life, t from its first detection."""
     first_time: float | None = None
 
     def add(self, time: float, contrast: float) -> None:
@@ -65,16 +67,16 @@ class Looming:
             self.samples.popleft()
         if self.first_time is None:
             self.first_time = time
-        t = time - self.first_time
-        for index, term in enumerate((1.0, t, value, t * t, t * value)):
-            self.sums[index] += term
+        self.lifelong.add(time - self.first_time, (value,))
 
     def lifelong_slope(self) -> float:
         """The slope (1/s) of the line through every ``ln|contrast|`` since the first detection;
         0 with fewer than 2 points or no spread in time."""
-        n, st, sy, stt, sty = self.sums
-        spread = n * stt - st * st
-        return (n * sty - st * sy) / spread if n >= 2 and spread > 1e-12 else 0.0
+        line = self.lifelong
+        n = line.count
+        if n < 2 or n * line.spread() <= 1e-12:
+            return 0.0
+        return float(line.slope()[0])
 
     def growth(self) -> Growth:
         """The line through the window's ``(time, ln|contrast|)``; an infinite standard error

@@ -85,7 +85,8 @@ class TrackerParams:
         Seconds of a track's recent contrasts that its growth is fitted to
         (:mod:`foveacl.track.looming`): 8.
     growth_min_hits : int
-        Fewest detections in that window for the growth to count: 60, 3 s at 20 Hz.
+        Fewest detections in that window for the growth to count: 40, 2 s at 20 Hz (60 confirmed
+        3 of 24 dev encounters fewer, for 6 fewer false tracks in 17,910 frames).
     min_growth : float
         Growth of ``ln|contrast|`` per second from which a track that holds its bearing with its
         background is confirmed as approaching: 0.08, ``2 / tau`` for a time to collision ``tau``
@@ -95,7 +96,11 @@ class TrackerParams:
         Standard errors by which that growth must exceed 0: 5.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
-        by its detections alone (M-of-N): 0.5; 0 asks every track for motion or growth.
+        by its detections alone (M-of-N).  0, the default, asks every track for motion against
+        its background or growth: an isolated cloudlet, a glare artefact or a bird's speck on
+        clear sky persists and holds its bearing like a distant aircraft, and on dev this rule
+        alone confirmed hundreds of them (``bench/evaluation/dev-sweeps.md``).  0.5 confirms a
+        track on clear sky within ``confirm_window`` frames.
     max_pending_frames : int
         Frames a track may wait for those tests, while it keeps ``confirm_hits`` detections in
         every ``confirm_window`` frames, before it is dropped: 600, 30 s at 20 Hz (an aircraft
@@ -125,10 +130,10 @@ class TrackerParams:
     background_rate_tolerance: float = 0.05
     background_radius: float = 64.0
     growth_window_s: float = 8.0
-    growth_min_hits: int = 60
+    growth_min_hits: int = 40
     min_growth: float = 0.08
     growth_sigmas: float = 5.0
-    clear_surroundings: float = 0.5
+    clear_surroundings: float = 0.0
     max_pending_frames: int = 600
 
     def __post_init__(self) -> None:

@@ -38,13 +38,15 @@ import numpy as np
 
 from foveacl.detect.detection import Detection
 from foveacl.frontend.rig import CameraRig
-from foveacl.track.looming import Growth
+from foveacl.track.line_sums import LineSums
+from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
 
 
 @dataclass
 class RelativeMotion:
-    """The directions of a track's detections and their backgrounds' rates.
+    """Running sums of a track's directions and its backgrounds' rates, from its first probed
+    detection on (times and directions relative to that one's, for precision).
 
     Parameters
     ----------
@@ -56,12 +58,14 @@ class RelativeMotion:
 
     measurement_sigma_deg: float
     tolerance_deg_s: float
-    times: list[float] = field(default_factory=list)
-    directions: list[tuple[float, float]] = field(default_factory=list)
-    background_rates: list[tuple[float, float]] = field(default_factory=list)
-    textured_times: list[float] = field(default_factory=list)
     measured: int = 0
     cluttered: int = 0
+    origin: tuple[float, float, float] | None = None
+    """Time and direction of the first probed detection."""
+    directions: LineSums = field(default_factory=lambda: LineSums(2))
+    """The detections' (t, azimuth, elevation) since the first probed one, relative to it."""
+    rate_sums: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    """Per axis the sum of the rates, then of their squares."""
 
     def add(
         self,
@@ -73,13 +77,15 @@ class RelativeMotion:
         """One detection at ``time`` (s) in ``direction`` (deg); ``rate``, the angular rate (deg/s)
         of its reference when its background was probed; ``cluttered`` when clouds or terrain
         were about it."""
-        self.times.append(time)
-        self.directions.append(direction)
         self.cluttered += cluttered
         if rate is not None:
             self.measured += 1
-            self.background_rates.append(rate)
-            self.textured_times.append(time)
+            self.rate_sums += (rate[0], rate[1], rate[0] ** 2, rate[1] ** 2)
+            if self.origin is None:
+                self.origin = (time, *direction)
+        if self.origin is not None:
+            t0, azimuth, elevation = self.origin
+            self.directions.add(time - t0, (direction[0] - azimuth, direction[1] - elevation))
 
     @property
     def cluttered_fraction(self) -> float:
@@ -88,63 +94,54 @@ class RelativeMotion:
 
     def chi2(self) -> float:
         """The z^2 of the module's text; 0 with fewer than three probed detections."""
-        if len(self.background_rates) < 3:
+        n = self.measured
+        if n < 3:
             return 0.0
         track_rate, track_error = self._track_rate()
-        rates = np.asarray(self.background_rates)
-        background = rates.mean(axis=0)
-        spread = rates.std(axis=0, ddof=1) / math.sqrt(len(rates))
+        background = self.rate_sums[:2] / n
+        variance_of_rates = np.maximum(self.rate_sums[2:] - n * background**2, 0.0) / (n - 1)
+        spread = np.sqrt(variance_of_rates / n)
         variance = track_error**2 + spread**2 + self.tolerance_deg_s**2
         return float((((track_rate - background) ** 2) / np.maximum(variance, 1e-12)).sum())
 
     def _track_rate(self) -> tuple[np.ndarray, np.ndarray]:
         """The track's angular velocity per axis (deg/s) and its standard error, by least squares
         over the detections since the first probed one."""
-        start = self.textured_times[0]
-        times = np.asarray([t for t in self.times if t >= start])
-        directions = np.asarray(
-            [d for t, d in zip(self.times, self.directions, strict=True) if t >= start]
-        )
-        centred = times - times.mean()
-        spread = float((centred**2).sum())
-        if len(times) < 3 or spread <= 0:
+        line = self.directions
+        n, spread = line.count, line.spread()
+        if n < 3 or spread <= 1e-12:
             return np.zeros(2), np.full(2, np.inf)
-        slope = (centred[:, None] * (directions - directions.mean(axis=0))).sum(axis=0) / spread
-        residuals = directions - directions.mean(axis=0) - centred[:, None] * slope
-        scatter = np.sqrt((residuals**2).sum(axis=0) / (len(times) - 2))
+        slope = line.slope()
+        scatter = np.sqrt(line.residual_sum() / (n - 2))
         sigma = np.maximum(scatter, self.measurement_sigma_deg)
         return slope, sigma / math.sqrt(spread)
 
 
 def may_confirm(
-    relative: RelativeMotion,
-    growth: Growth,
-    lifelong_growth: float,
-    params: TrackerParams,
-    probed: bool,
+    relative: RelativeMotion, looming: Looming, params: TrackerParams, probed: bool
 ) -> bool:
     """Whether a track may be confirmed as far as its background goes: clear surroundings
     (``clear_surroundings``), a motion against its reference (``against_background_chi2``), or a
     growth of its contrast (``min_growth`` per second in the window by ``growth_sigmas`` standard
-    errors, and half ``min_growth`` over its life: ``lifelong_growth``).
+    errors, and half ``min_growth`` over its life, :meth:`Looming.lifelong_slope`).
 
     ``probed``: the detector reports backgrounds, so three of the track's detections must have
-    been probed first.
+    been probed first.  The cheap tests come first: most candidates fail one of them.
     """
     if relative.measured < 3:
         return not probed
     if relative.cluttered_fraction < params.clear_surroundings:
         return True
-    if len(relative.background_rates) >= params.against_background_hits and (
+    if relative.measured >= params.against_background_hits and (
         relative.chi2() >= params.against_background_chi2
     ):
         return True
-    return (
-        growth.points >= params.growth_min_hits
-        and growth.slope >= params.min_growth
-        and growth.z >= params.growth_sigmas
-        and lifelong_growth >= params.min_growth / 2
-    )
+    if len(looming.samples) < params.growth_min_hits:
+        return False
+    if looming.lifelong_slope() < params.min_growth / 2:
+        return False
+    growth = looming.growth()
+    return growth.slope >= params.min_growth and growth.z >= params.growth_sigmas
 
 
 def background_rates(

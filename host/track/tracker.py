@@ -29,8 +29,11 @@ Association per frame: detections are gated by the squared Mahalanobis distance 
 is left to the tentative ones, so that clutter's tentative tracks never take a confirmed track's
 detection.  Every detection left over starts a tentative track.
 
-Track life: a tentative track is confirmed once it has ``confirm_hits`` detections within its
-first ``confirm_window`` frames, and dropped as soon as it no longer can.  A confirmed track
+Track life: a tentative track needs ``confirm_hits`` detections within its first
+``confirm_window`` frames, and is dropped as soon as it no longer can have them.  It is confirmed
+once it also shows the evidence of :func:`~foveacl.track.relative_motion.may_confirm`: motion
+against its background, or growth (looming); until then it waits, up to ``max_pending_frames``,
+while it keeps ``confirm_hits`` detections in every ``confirm_window`` frames.  A confirmed track
 coasts through up to ``max_coast`` consecutive frames without a detection and ends at the next
 one.  A frame number skipped in :meth:`Tracker.update` is a frame without detections.
 
@@ -65,7 +68,7 @@ from foveacl.detect.detection import Detection
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.rig import CameraRig
 from foveacl.track.approach import fit_approach
-from foveacl.track.kalman import KalmanFilter
+from foveacl.track.kalman import KalmanFilter, mahalanobis2_each
 from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
 from foveacl.track.relative_motion import RelativeMotion, background_rates, cluttered, may_confirm
@@ -230,7 +233,7 @@ class Tracker:
         """Gated minimum-cost pairs of ``tracks`` and the detections ``free`` (indices)."""
         if not tracks or not free:
             return []
-        cost = np.stack([track.filter.mahalanobis2(positions[free]) for track in tracks])
+        cost = mahalanobis2_each([track.filter for track in tracks], positions[free])
         cost[cost > self.params.gate] = _UNASSIGNABLE
         rows, columns = linear_sum_assignment(cost)
         return [
@@ -300,9 +303,8 @@ class Tracker:
         elif sum(track.recent) < params.confirm_hits or age > params.max_pending_frames:
             return False  # waited for the background test, and lost the detections or the time
         if track.hits >= params.confirm_hits and may_confirm(
-            track.relative, track.looming.growth(), track.looming.lifelong_slope(), params,
-            self._probed_backgrounds,
-        ):  # fmt: skip
+            track.relative, track.looming, params, self._probed_backgrounds
+        ):
             self._confirm(track)
         return True
 
