@@ -23,6 +23,7 @@ from foveacl.frontend.rig import PAPER_RIG
 from foveacl.pipeline import Pipeline
 from foveacl.profiling.catalogue import OPS, DeviceSamples
 from foveacl.runtime.device import device_seconds
+from validation.quick_confirm import M_OF_N
 
 DEVICE_BATCH = 256
 ROUNDS = 7
@@ -77,7 +78,7 @@ def test_detector_on_device(benchmark, spec):
     pipelines = []
 
     def fresh():
-        pipelines.append(Pipeline(width, height, device=spec, rig=PAPER_RIG))
+        pipelines.append(Pipeline(width, height, params=M_OF_N, device=spec, rig=PAPER_RIG))
         return (pipelines[-1],), {}
 
     def run(pipeline: Pipeline) -> int:

@@ -23,6 +23,7 @@ from foveacl.frontend.rig import PAPER_RIG
 from foveacl.pipeline import Pipeline
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Scenario, render
+from validation.quick_confirm import M_OF_N
 
 FRAMES = 12
 ROUNDS = 3
@@ -50,7 +51,7 @@ def test_detector_pipeline_on_the_mosaic(benchmark, device, detector):
     pipelines = []
 
     def fresh():
-        pipelines.append(Pipeline(width, height, detector=detector, rig=PAPER_RIG))
+        pipelines.append(Pipeline(width, height, detector=detector, params=M_OF_N, rig=PAPER_RIG))
         return (pipelines[-1],), {}
 
     def run(pipeline: Pipeline) -> int:

@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 
 from foveacl.pipeline import Pipeline
+from validation.quick_confirm import M_OF_N
 
 PIPELINE_FRAMES = 10_000
 WARM_UP_FRAMES = 1_000
@@ -63,7 +64,7 @@ def mib(value: float) -> float:
 
 def test_pipeline_soak(benchmark):
     frames = sky_frames(960, 1280, CYCLE)
-    pipeline = Pipeline(960, 1280)
+    pipeline = Pipeline(960, 1280, params=M_OF_N)
     samples: list[tuple[int, int]] = []
 
     def soak() -> int:

@@ -86,6 +86,7 @@ def preprocessed(frame: np.ndarray) -> _Result:
     masks = [
         preproc_kernels.candidates(frame, 1.5, 60.0).mask,
         preproc_kernels.adaptive_threshold(frame, 5, 2.5, invert=True).mask,
+        preproc_kernels.candidates(frame, 1.5, 60.0, polarity="both").mask,
     ]
     counts = preproc_kernels.candidates(frame, 1.5, 60.0).tile_counts
     found = Preprocessor(70, 45, g=60.0, a=1.5, adapt=False).run(frame)
@@ -104,6 +105,7 @@ def preprocessed_reference(frame: np.ndarray) -> np.ndarray:
                             borderType=cv2.BORDER_REPLICATE)  # fmt: skip
     level = np.float32(1.5) * (density.astype(np.float32) / np.float32(49)) + np.float32(60)
     candidates = contrast.astype(np.float32) > level
+    either = np.abs(contrast.astype(np.float32)) > level
     adaptive = cv2.adaptiveThreshold(frame, 1, cv2.ADAPTIVE_THRESH_MEAN_C,
                                      cv2.THRESH_BINARY_INV, 5, 2.5).astype(bool)  # fmt: skip
     padded = np.zeros((64, 96), bool)
@@ -113,7 +115,8 @@ def preprocessed_reference(frame: np.ndarray) -> np.ndarray:
     wide = cv2.copyMakeBorder(frame, 0, 128, 0, 128, cv2.BORDER_REPLICATE).astype(np.float32)
     foveas = [wide[y : y + 128, x : x + 128] for x, y, _w, _h in found.foveas]
     flat = np.stack(foveas).ravel() if foveas else np.zeros(0)
-    return np.concatenate([np.stack([candidates, adaptive]).ravel(), counts.ravel() > 0, flat])
+    masks = np.stack([candidates, adaptive, either]).ravel()
+    return np.concatenate([masks, counts.ravel() > 0, flat])
 
 
 def main() -> int:

@@ -14,6 +14,7 @@ from foveacl.detect.fovea import FoveaDetector
 from foveacl.frontend.rig import CameraRig
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
+from validation.quick_confirm import m_of_n_file
 
 pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
 
@@ -26,6 +27,11 @@ def frames(tmp_path_factory):
     return folder / "img"
 
 
+def quick(folder) -> list[str]:
+    """The arguments that confirm the short clear-sky encounter by M-of-N."""
+    return ["--params", str(m_of_n_file(folder))]
+
+
 def read_rows(path) -> np.ndarray:
     return np.loadtxt(path, delimiter=",", ndmin=2)
 
@@ -33,7 +39,8 @@ def read_rows(path) -> np.ndarray:
 def test_tracks_report_overlay_and_contact_sheet(frames, tmp_path, capsys):
     out = tmp_path / "tracks.txt"
     status = main([
-        "detect", str(frames), "--out", str(out), "--report", str(tmp_path / "report.json"),
+        "detect", str(frames), "--params", str(m_of_n_file(tmp_path)), "--out", str(out),
+        "--report", str(tmp_path / "report.json"),
         "--overlay", str(tmp_path / "overlay"), "--contact-sheet", str(tmp_path / "sheet.png"),
     ])  # fmt: skip
     assert status == 0
@@ -55,16 +62,18 @@ def test_tracks_report_overlay_and_contact_sheet(frames, tmp_path, capsys):
 
 
 def test_tracks_go_to_standard_output_by_default(frames, capsys, tmp_path):
-    assert main(["detect", str(frames), "--detector", "cmo"]) == 0
+    assert main(["detect", str(frames), "--detector", "cmo", *quick(tmp_path)]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines and all(len(line.split(",")) == 10 for line in lines)
 
 
 def test_tracks_as_the_aot_results_json(frames, tmp_path, capsys):
     mot, aot = tmp_path / "tracks.txt", tmp_path / "result.json"
-    assert main(["detect", str(frames), "--detector", "cmo", "--out", str(mot)]) == 0
-    assert main(["detect", str(frames), "--detector", "cmo", "--format", "aot", "--out",
-                 str(aot)]) == 0  # fmt: skip
+    assert (
+        main(["detect", str(frames), "--detector", "cmo", *quick(tmp_path), "--out", str(mot)]) == 0
+    )
+    assert main(["detect", str(frames), "--detector", "cmo", *quick(tmp_path), "--format", "aot",
+                 "--out", str(aot)]) == 0  # fmt: skip
     rows, names = read_rows(mot), sorted(path.name for path in frames.iterdir())
     entries = json.loads(aot.read_text())
     written = [
@@ -91,7 +100,7 @@ def test_an_overlay_video(frames, tmp_path):
 
 def test_a_parameter_file_and_a_bad_one(frames, tmp_path, capsys):
     params = tmp_path / "p.toml"
-    params.write_text("confirm_hits = 6\nconfirm_window = 6\n")
+    params.write_text("confirm_hits = 6\nconfirm_window = 6\nclear_surroundings = 0.5\n")
     out = tmp_path / "tracks.txt"
     assert main(["detect", str(frames), "--params", str(params), "--out", str(out)]) == 0
     assert read_rows(out)[0, 0] >= 6  # six hits in a row before the first row
@@ -141,7 +150,9 @@ def test_a_device_failing_part_way_keeps_the_tracks_so_far(
 
     monkeypatch.setattr(FoveaDetector, "detect", failing)
     out, report = tmp_path / "tracks.txt", tmp_path / "report.json"
-    status = main(["detect", str(frames), "--out", str(out), "--report", str(report)])
+    status = main(
+        ["detect", str(frames), *quick(tmp_path), "--out", str(out), "--report", str(report)]
+    )
     assert status == 2
     assert "stopped after 14 frames" in capsys.readouterr().err
     rows = read_rows(out)
@@ -171,7 +182,10 @@ def test_a_rig_file_maps_the_tracks_and_must_fit_the_frames(frames, tmp_path, ca
     path = tmp_path / "rig.json"
     path.write_text(rig.to_json())
     report = tmp_path / "report.json"
-    assert main(["detect", str(frames), "--rig", str(path), "--report", str(report)]) == 0
+    assert (
+        main(["detect", str(frames), *quick(tmp_path), "--rig", str(path), "--report", str(report)])
+        == 0
+    )
     (track,) = json.loads(report.read_text())["tracks"]
     assert abs(track["first_azimuth"]) < 0.5 and abs(track["first_elevation"]) < 0.5
     capsys.readouterr()

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
 from foveacl.detect.cmo import CmoDetector, CmoParams
 from foveacl.detect.fovea import FoveaDetector, FoveaParams
+from foveacl.detect.labelling import label_foveas
 from foveacl.frontend.rig import CameraRig
 from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_params
 from foveacl.pipeline import Pipeline, detect_sequence
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
+from validation.quick_confirm import M_OF_N
 
 pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
 
@@ -41,7 +44,7 @@ def sky_with_cloud(fragment_column: int, seed: int = 3) -> np.ndarray:
 @pytest.mark.parametrize("detector", DETECTORS)
 def test_the_intruder_is_confirmed_and_followed(encounter, detector):
     folder, truth = encounter
-    result = detect_sequence(folder / "img", detector=detector)
+    result = detect_sequence(folder / "img", detector=detector, params=M_OF_N)
     assert result.frames == 40 and result.skipped == [] and result.fps == 20.0
     assert result.rows.shape[1] == 10 and (result.rows[:, 8:] == -1).all()
     ttc = result.rows[:, 7]  # the track's time to collision, -1 while it has none
@@ -70,7 +73,7 @@ def test_the_run_is_deterministic(encounter):
 
 def test_reports_carry_what_collision_avoidance_needs(encounter):
     folder, _ = encounter
-    result = detect_sequence(folder / "img")
+    result = detect_sequence(folder / "img", params=M_OF_N)
     last = result.tracks[-1]
     # head-on: straight ahead, near-constant bearing, growing
     assert abs(last.azimuth) < 0.5 and abs(last.elevation) < 0.5
@@ -170,3 +173,29 @@ def test_a_program_must_end_on_a_binary_slot(tmp_path):
     program.write_text("gray.local_average g0 -> g1\n")
     with pytest.raises(ValueError, match="must write a binary slot"):
         FoveaDetector(*SIZE, FoveaParams(program=str(program)))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_stacked_labelling_matches_one_call_a_fovea(seed: int) -> None:
+    """label_foveas gives every fovea's objects as cv2 does fovea by fovea: stats, exact
+    centroids and order, on random objects that touch every border and each other."""
+    rng = np.random.default_rng(seed)
+    objects = rng.random((9, 128, 128)) < 0.08
+    objects[3] = False  # a fovea without objects
+    objects[5, :, 0] = objects[5, 0, :] = objects[5, -1, :] = True  # border-long objects
+    stats, centroids, fovea = label_foveas(objects)
+    expected = []
+    for index, fovea_objects in enumerate(objects):
+        _n, _labels, one_stats, one_centroids = cv2.connectedComponentsWithStats(
+            fovea_objects.view(np.uint8), connectivity=8
+        )
+        expected += [(index, s, c) for s, c in zip(one_stats[1:], one_centroids[1:], strict=True)]
+    assert len(stats) == len(expected) > 1000
+    assert np.array_equal(fovea, [index for index, _s, _c in expected])
+    assert np.array_equal(stats, np.array([s for _i, s, _c in expected]))
+    assert np.array_equal(centroids, np.array([c for _i, _s, c in expected]))
+
+
+def test_stacked_labelling_of_no_objects_is_empty() -> None:
+    stats, centroids, fovea = label_foveas(np.zeros((4, 128, 128), bool))
+    assert stats.shape == (0, 5) and centroids.shape == (0, 2) and fovea.shape == (0,)

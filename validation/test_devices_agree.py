@@ -25,6 +25,7 @@ from foveacl.scheduler import SoftCore
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 from validation.conftest import TEST_DEVICES
+from validation.quick_confirm import m_of_n_file
 
 FIRST, OTHERS = TEST_DEVICES[0], TEST_DEVICES[1:]
 needs_two = pytest.mark.skipif(
@@ -85,7 +86,16 @@ def test_foveacl_detect_gives_the_same_tracks_on_every_device(other, tmp_path_fa
     outputs = {}
     for spec in (FIRST, other):
         out = tmp_path_factory.mktemp(spec)
-        args = ["detect", str(frames / "img"), "--device", spec, "--out", str(out / "tracks.txt")]
+        args = [
+            "detect",
+            str(frames / "img"),
+            "--device",
+            spec,
+            "--out",
+            str(out / "tracks.txt"),
+            "--params",
+            str(m_of_n_file(out)),
+        ]
         assert main([*args, "--report", str(out / "report.json")]) == 0
         outputs[spec] = (
             (out / "tracks.txt").read_text(),

@@ -25,7 +25,12 @@ from foveacl.sim.sequence import Camera, Scenario, render
 
 pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
 
-SWEEP = 'detector = "cmo"\n[params]\nmax_coast = 5\n[grid]\nthreshold = [12.0, 40.0]\n'
+SWEEP = (
+    'detector = "cmo"\n[params]\nmax_coast = 5\nclear_surroundings = 0.5\n'
+    "[grid]\nthreshold = [12.0, 40.0]\n"
+)
+"""Two CMO thresholds; 20-frame encounters confirm by M-of-N on clear sky
+(:mod:`validation.quick_confirm`)."""
 PLOTS = ("detection_rate_vs_range.png", "first_detection_range.png", "tradeoff.png")
 OPENCL = (
     "pyopencl", "foveacl.runtime", "foveacl.ops", "foveacl.scheduler", "foveacl.pipeline",
@@ -160,7 +165,9 @@ def test_local_workers_and_a_dask_cluster_give_the_same_sweep(sequences, tmp_pat
 
 def test_a_baseline_runs_beside_the_sweep(sequences, tmp_path, capsys):
     sweep = tmp_path / "s.toml"
-    sweep.write_text(SWEEP + '[baseline]\ndetector = "foveacl"\nmax_ring_std = 7.5\n')
+    sweep.write_text(
+        SWEEP + '[baseline]\ndetector = "foveacl"\nmax_ring_std = 7.5\nclear_surroundings = 0.5\n'
+    )
     out = tmp_path / "report"
     code = main(["evaluate", str(sequences), "--sweep", str(sweep), "--out", str(out),
                  "--workers", "1", "--no-overlays"])  # fmt: skip

@@ -15,6 +15,7 @@ from foveacl.cli.detect_report import EvenSample
 from foveacl.io.outputs import Outputs
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
+from validation.quick_confirm import m_of_n_file
 
 READ_ONLY = "/proc"
 """A folder that takes no new file, for root too (the suite may run as root, who ignores modes)."""
@@ -32,7 +33,8 @@ def frames(tmp_path_factory):
 def earlier(frames, tmp_path):
     """A first run's tracks and report, whose bytes a failed second run must not change."""
     out, report = tmp_path / "t.txt", tmp_path / "report.json"
-    assert main(["detect", str(frames), "--out", str(out), "--report", str(report)]) == 0
+    quick = ["--params", str(m_of_n_file(tmp_path))]
+    assert main(["detect", str(frames), *quick, "--out", str(out), "--report", str(report)]) == 0
     assert out.read_text().count("\n") > 3
     return {path: path.read_bytes() for path in (out, report)}
 

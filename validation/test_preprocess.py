@@ -11,7 +11,7 @@ import pytest
 
 from foveacl.frontend import preproc_kernels as preprocess
 from foveacl.frontend.frame_input import check_frame
-from foveacl.machine.dimensions import CENTRE_SURROUND, TILE
+from foveacl.machine.dimensions import CENTRE_SURROUND, POLARITIES, TILE
 
 pytestmark = pytest.mark.usefixtures("on_device")  # each device of FOVEACL_TEST_DEVICES
 
@@ -24,14 +24,17 @@ def reference_contrast(frame: np.ndarray, kernel: np.ndarray = CENTRE_SURROUND) 
     )
 
 
-def reference_candidates(frame: np.ndarray, a: float, g: float) -> np.ndarray:
+def reference_candidates(
+    frame: np.ndarray, a: float, g: float, polarity: str = "dark"
+) -> np.ndarray:
     contrast = reference_contrast(frame)
     density = cv2.boxFilter(
         np.abs(contrast.astype(np.float64)), -1, (7, 7), normalize=False,
         borderType=cv2.BORDER_REPLICATE,
     )  # fmt: skip
     level = np.float32(a) * (density.astype(np.float32) / np.float32(49)) + np.float32(g)
-    return contrast.astype(np.float32) > level
+    signed = contrast.astype(np.float32)
+    return (np.abs(signed) if polarity == "both" else signed) > level
 
 
 def tile_sums(mask: np.ndarray) -> np.ndarray:
@@ -41,8 +44,9 @@ def tile_sums(mask: np.ndarray) -> np.ndarray:
     return padded.reshape(rows, TILE, cols, TILE).sum(axis=(1, 3))
 
 
-def sky_frame(rng, height=240, width=320) -> tuple[np.ndarray, list[tuple[int, int]]]:
-    """A cloudy sky with small dark targets of 2 to 8 pixels, and the targets' centres."""
+def sky_frame(rng, height=240, width=320, target=-50) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """A cloudy sky with small targets of 2 to 8 pixels, ``target`` levels off the sky (dark by
+    default), and the targets' centres."""
     yy = np.linspace(0, 1, height, dtype=np.float32)[:, None]
     sky = 140 + 70 * yy + np.zeros((height, width), np.float32)
     clouds = cv2.GaussianBlur(rng.random((height, width)).astype(np.float32), (0, 0), 12)
@@ -51,7 +55,7 @@ def sky_frame(rng, height=240, width=320) -> tuple[np.ndarray, list[tuple[int, i
     centres = []
     for size in (2, 3, 5, 8):
         y, x = int(rng.integers(10, height - 10 - size)), int(rng.integers(10, width - 10 - size))
-        sky[y : y + size, x : x + size] -= 50
+        sky[y : y + size, x : x + size] += target
         centres.append((x + size // 2, y + size // 2))
     sky += rng.normal(0, 1.5, sky.shape)
     return np.clip(np.rint(sky), 0, 255).astype(np.uint8), centres
@@ -74,10 +78,11 @@ def test_contrast_with_another_kernel(rng):
 
 @pytest.mark.parametrize("size", SIZES)
 @pytest.mark.parametrize("a,g", [(1.5, 100.0), (0.0, 0.0), (3.0, -20.5)])
-def test_candidates_and_tile_counts(size, a, g, rng):
+@pytest.mark.parametrize("polarity", POLARITIES)
+def test_candidates_and_tile_counts(size, a, g, polarity, rng):
     frame = rng.integers(0, 256, size, dtype=np.uint8)
-    result = preprocess.candidates(frame, a, g)
-    expected = reference_candidates(frame, a, g)
+    result = preprocess.candidates(frame, a, g, polarity=polarity)
+    expected = reference_candidates(frame, a, g, polarity)
     np.testing.assert_array_equal(result.mask, expected)
     np.testing.assert_array_equal(result.tile_counts, tile_sums(expected))
 
@@ -104,6 +109,21 @@ def test_dark_targets_on_a_cloudy_sky_are_candidates(rng):
     for x, y in centres:
         assert result.mask[y - 1 : y + 2, x - 1 : x + 2].any(), (x, y)
         assert result.tile_counts[y // TILE, x // TILE] > 0
+
+
+def test_sunlit_targets_are_candidates_of_either_polarity_only(rng):
+    frame, centres = sky_frame(rng, target=+50)
+    both = preprocess.candidates(frame, 1.0, 120.0, polarity="both")
+    np.testing.assert_array_equal(both.mask, reference_candidates(frame, 1.0, 120.0, "both"))
+    dark = preprocess.candidates(frame, 1.0, 120.0)
+    for x, y in centres:
+        assert both.mask[y - 1 : y + 2, x - 1 : x + 2].any(), (x, y)
+        assert not dark.mask[y - 1 : y + 2, x - 1 : x + 2].any(), (x, y)
+
+
+def test_an_unknown_polarity_is_refused():
+    with pytest.raises(ValueError, match="polarity: expected one of dark, both, got 'bright'"):
+        preprocess.candidates(np.zeros((8, 8), np.uint8), 1.0, 1.0, polarity="bright")
 
 
 def test_padding_never_yields_a_candidate():

@@ -2,7 +2,8 @@
 
 Per frame (paper sections 4.3 and 5; the unit that does each step in brackets):
 
-1. preprocessing [preprocessor]: 7 x 7 contrast, edge-density and global adaptive threshold,
+1. preprocessing [preprocessor]: 7 x 7 contrast, edge-density and global adaptive threshold on
+   its magnitude (``polarity`` ``both``: dark aircraft and sunlit ones; ``dark``, the paper's),
    candidate tiles, fovea placement, the K best foveas cut out [dma];
 2. the fovea program ``host/programs/detect.fovea`` [gray, binary], fused by default: local
    background, residues of either polarity, thresholds at ``contrast``, then binary morphology that
@@ -28,12 +29,12 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-import cv2
 import numpy as np
 
 from foveacl.detect.background import BackgroundProbe
 from foveacl.detect.cloud_edge import ring_probe
 from foveacl.detect.detection import Detection
+from foveacl.detect.labelling import label_foveas
 from foveacl.detect.params import FoveaParams
 from foveacl.errors import InputValueError
 from foveacl.frontend.frame_history import FrameHistory
@@ -106,7 +107,7 @@ class FoveaDetector:
         p = self.params
         self.program = detector_program(p)
         self.preprocessor = Preprocessor(
-            width, height, a=p.a, g=p.g, max_foveas=p.max_foveas,
+            width, height, a=p.a, g=p.g, polarity=p.polarity, max_foveas=p.max_foveas,
             band=(p.band_low, p.band_high), device=device,
         )  # fmt: skip
         self.result_slot = self.program[-1].target_slot()
@@ -187,23 +188,17 @@ class FoveaDetector:
         return now
 
     def _label(self, objects: np.ndarray, foveas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Probes (x, y, radius) and boxes (x, y, w, h) of every fovea's objects, frame pixels."""
+        """Probes (x, y, radius) and boxes (x, y, w, h) of every fovea's objects that fit
+        ``max_area`` and ``max_length``, frame pixels."""
         p = self.params
-        probes, boxes = [], []
-        for index in np.flatnonzero(objects.any(axis=(1, 2))):
-            _count, _labels, stats, centroids = cv2.connectedComponentsWithStats(
-                objects[index].view(np.uint8), connectivity=8
-            )
-            stats, centroids = stats[1:], centroids[1:]  # label 0 is the background
-            longest = stats[:, 2:4].max(axis=1)
-            fits = (stats[:, 4] <= p.max_area) & (longest <= p.max_length)
-            radius = np.maximum(p.ring_radius, longest[fits] / 2 + p.ring_margin)
-            origin = foveas[index, :2]
-            probes.append(np.column_stack([centroids[fits] + origin, radius]))
-            boxes.append(stats[fits, :4] + np.array([*origin, 0, 0]))
-        if not probes:
-            return np.zeros((0, 3), np.float32), np.zeros((0, 4), int)
-        return np.concatenate(probes).astype(np.float32), np.concatenate(boxes)
+        stats, centroids, fovea = label_foveas(objects)
+        longest = stats[:, 2:4].max(axis=1)
+        fits = (stats[:, 4] <= p.max_area) & (longest <= p.max_length)
+        radius = np.maximum(p.ring_radius, longest[fits] / 2 + p.ring_margin)
+        origin = foveas[fovea[fits], :2]
+        probes = np.column_stack([centroids[fits] + origin, radius]).astype(np.float32)
+        boxes = stats[fits, :4] + np.column_stack([origin, np.zeros_like(origin)])
+        return probes, boxes
 
     def _accept(self, boxes: np.ndarray, stats: np.ndarray) -> list[Detection]:
         """Objects that pass the cloud-edge and contrast tests, in frame pixels, merged."""

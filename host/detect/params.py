@@ -18,6 +18,7 @@ from dataclasses import dataclass, fields
 from numbers import Integral, Real
 
 from foveacl.errors import InputTypeError, InputValueError
+from foveacl.machine.dimensions import POLARITIES
 
 SOFTCORE_MODES = ("step", "batched", "fused")
 """The soft core's modes (``foveacl.scheduler.MODES``, which this module cannot import without
@@ -61,6 +62,9 @@ class FoveaParams:
     ----------
     a, g : float
         Preprocessor: edge-density weight and initial global constant.
+    polarity : str
+        Preprocessor candidates: ``both`` (objects darker or brighter than their surround: a
+        sunlit aircraft against cloud or terrain is brighter) or ``dark`` (the paper's).
     band_low, band_high : int
         Target band of candidate locations for the global adaptation.
     max_foveas : int
@@ -96,6 +100,7 @@ class FoveaParams:
 
     a: float = 2.0
     g: float = 150.0
+    polarity: str = "both"
     band_low: int = 8
     band_high: int = 44
     max_foveas: int = 45
@@ -117,6 +122,10 @@ class FoveaParams:
         if self.mode not in DETECTOR_MODES:
             raise InputValueError(
                 f"mode: expected one of {', '.join(DETECTOR_MODES)}, got {self.mode!r}"
+            )
+        if self.polarity not in POLARITIES:
+            raise InputValueError(
+                f"polarity: expected one of {', '.join(POLARITIES)}, got {self.polarity!r}"
             )
         if self.motion_frames < 0:
             raise InputValueError(f"motion_frames: expected 0 or more, got {self.motion_frames}")

@@ -22,7 +22,7 @@ import pyopencl as cl
 
 from foveacl.errors import InputValueError
 from foveacl.frontend.frame_memory import CandidateMask, DeviceFrame, FoundBuffer
-from foveacl.machine.dimensions import CENTRE_SURROUND, contrast_define
+from foveacl.machine.dimensions import CENTRE_SURROUND, POLARITIES, contrast_define
 from foveacl.runtime.device import DeviceContext
 from foveacl.runtime.launch import KernelName, launch
 
@@ -70,6 +70,21 @@ def contrast_defines(kernel: np.ndarray, general: bool = False) -> tuple[str, ..
     when the mask has rings and ``general`` does not ask for the 49-tap path."""
     rings = ("-DFCL_CONTRAST_RINGS=1",) if has_rings(kernel) and not general else ()
     return (contrast_define(kernel), *rings)
+
+
+def polarity_defines(polarity: str) -> tuple[str, ...]:
+    """The build option of ``contrast.cl`` for a candidate ``polarity`` of :data:`POLARITIES`.
+
+    Raises
+    ------
+    ValueError
+        Another polarity.
+    """
+    if polarity not in POLARITIES:
+        raise InputValueError(
+            f"polarity: expected one of {', '.join(POLARITIES)}, got {polarity!r}"
+        )
+    return ("-DFCL_BOTH_POLARITIES=1",) if polarity == "both" else ()
 
 
 def check_adaptive(block: int, constant: float) -> None:
@@ -121,9 +136,11 @@ def candidates(
     kernel: np.ndarray = CENTRE_SURROUND,
     *,
     general: bool = False,
+    polarity: str = "dark",
     device: DeviceContext | None = None,
 ) -> CandidateMask:
-    """Space-variant threshold of the contrast: ``C > a * mean7x7(|C|) + g``, with tile counts.
+    """Space-variant threshold of the contrast: ``C > a * mean7x7(|C|) + g``, with tile counts
+    (``|C| > ...`` for ``polarity`` ``both``).
 
     Parameters
     ----------
@@ -137,9 +154,11 @@ def candidates(
         The contrast kernel.
     general : bool
         Take the contrast's 49-tap path even for a mask with rings.
+    polarity : str
+        ``dark`` (the paper's: positive contrast) or ``both`` (either sign).
     """
     sweep = ThresholdSweep.density(
-        DeviceFrame.of(frame, device), check_contrast_kernel(kernel), a, general
+        DeviceFrame.of(frame, device), check_contrast_kernel(kernel), a, general, polarity
     )
     return sweep.run(g)
 
@@ -206,10 +225,16 @@ class ThresholdSweep:
 
     @classmethod
     def density(
-        cls, frame: DeviceFrame, kernel: np.ndarray, a: float, general: bool = False
+        cls,
+        frame: DeviceFrame,
+        kernel: np.ndarray,
+        a: float,
+        general: bool = False,
+        polarity: str = "dark",
     ) -> ThresholdSweep:
-        """Contrast with a checked ``kernel``, then ``C > a * mean|C| + g`` (g per :meth:`run`)."""
-        defines = contrast_defines(kernel, general)
+        """Contrast with a checked ``kernel``, then ``C > a * mean|C| + g`` (g per :meth:`run`;
+        ``|C|`` for ``polarity`` ``both``)."""
+        defines = contrast_defines(kernel, general) + polarity_defines(polarity)
         return cls(frame, (CONTRAST_FILE, "preproc_candidates"), defines, (float(a), 0.0))
 
     @classmethod

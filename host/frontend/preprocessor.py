@@ -21,7 +21,12 @@ from foveacl.frontend.dma import cut_out
 from foveacl.frontend.frame_input import check_frame
 from foveacl.frontend.frame_memory import CandidateMask, DeviceFrame
 from foveacl.frontend.placement import place_foveas
-from foveacl.frontend.preproc_kernels import ThresholdSweep, check_adaptive, check_contrast_kernel
+from foveacl.frontend.preproc_kernels import (
+    ThresholdSweep,
+    check_adaptive,
+    check_contrast_kernel,
+    polarity_defines,
+)
 from foveacl.machine.dimensions import CENTRE_SURROUND
 from foveacl.runtime.batch import GrayBatch
 from foveacl.runtime.checks import finite_scalar, whole_number
@@ -92,6 +97,9 @@ class Preprocessor:
         Initial global constant (density method); adapted after every frame when ``adapt``.
     kernel : numpy.ndarray
         7 x 7 contrast kernel (density method).
+    polarity : str
+        Density method: ``dark`` finds objects darker than their surround (the paper's), ``both``
+        brighter ones too (``|C| > T``: a sunlit aircraft).
     block, constant, invert
         The adaptive threshold's neighbourhood, constant and polarity (adaptive method).
     min_count : int
@@ -117,6 +125,7 @@ class Preprocessor:
         a: float = 1.0,
         g: float = 400.0,
         kernel: np.ndarray = CENTRE_SURROUND,
+        polarity: str = "dark",
         block: int = 7,
         constant: float = 8.0,
         invert: bool = True,
@@ -131,6 +140,7 @@ class Preprocessor:
             method, (width, height), block, constant, (max_foveas, min_count)
         )
         band = _check_band(band)
+        polarity_defines(polarity)  # rejects an unknown polarity for either method
         self.method = method
         self.a = finite_scalar("a", a)
         g = finite_scalar("g", g)
@@ -145,7 +155,7 @@ class Preprocessor:
         self.device = self.frame.device
         self.dma = dma_device or self.device
         self.sweep = (
-            ThresholdSweep.density(self.frame, self.kernel, self.a)
+            ThresholdSweep.density(self.frame, self.kernel, self.a, polarity=polarity)
             if method == "density"
             else ThresholdSweep.adaptive(self.frame, block, self.constant, self.invert)
         )

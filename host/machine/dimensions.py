@@ -20,6 +20,8 @@ Python name            kernel macro                           what it is
 ``EDGE_MASKS``         ``FCL_EDGE_MASKS``                     the Sobel compass masks of gray.edge
 ``CENTRE_SURROUND``    ``FCL_CONTRAST_K`` (contrast.cl only)  the preprocessor's default 7 x 7
                                                               contrast mask
+``POLARITIES``         ``FCL_BOTH_POLARITIES`` (contrast.cl)  what the preprocessor's threshold
+                                                              finds: dark objects, or either sign
 =====================  =====================================  ====================================
 """
 
@@ -88,6 +90,10 @@ CENTRE_SURROUND = _centre_surround()
 """The default contrast mask of the preprocessor: +3 on the 24 pixels of the outer ring, -8 on the
 central 3 x 3, 0 between.  Zero-sum, so flat sky or cloud gives 0; a small dark object on a
 brighter surround gives a positive response (at most 72 x 255)."""
+
+POLARITIES = ("dark", "both")
+"""What the preprocessor's density threshold finds: dark objects (``C > T``, the paper's), or
+objects of either polarity (``|C| > T``: sunlit aircraft too; ``FCL_BOTH_POLARITIES=1``)."""
 
 
 def c_float(value: float) -> str:

@@ -7,10 +7,13 @@
  *   one sweep; the contrast stays in strip-sized line buffers and never goes to memory.
  *     density   S(x, y) = sum of |C| over the 7 x 7 window (the local mean of absolute contrast, x 49)
  *     threshold T(x, y) = a * (S(x, y) / 49) + g   (float32, in this order)
- *     candidate         = C(x, y) > T(x, y), and (x, y) inside the real frame
+ *     candidate         = C(x, y) > T(x, y), and (x, y) inside the real frame; with
+ *                         FCL_BOTH_POLARITIES=1, |C(x, y)| > T(x, y): bright objects too
  *   Output: the packed candidates of preproc/frame.h (tile counts and moments, then the bit mask).
  *   Reference: S = cv2.boxFilter(|C|, -1, (7, 7), normalize=False, borderType=BORDER_REPLICATE)
  *   of the contrast plane C; NumPy float32 for T and the comparison; tile sums by reshaping.
+ *   The centre-surround mask answers a dark object positively (the paper's dark aircraft on a
+ *   bright sky); a sunlit one, brighter than its surround, negatively.
  *
  * The candidates sweep, strip by strip, one strip ahead: the contrast rows y0 - 3 .. y0 + 34 of
  * strip i + 1 (CONTRAST_SWEEP), with their vertical 7-sums of |C| (running sums, int32 lanes:
@@ -24,6 +27,10 @@
  * Border: replicate (see preproc/frame.h).  Work-group: (1, 1, 1), one band of 32 rows.
  */
 #include "preproc/contrast.h"
+
+#ifndef FCL_BOTH_POLARITIES
+#define FCL_BOTH_POLARITIES 0 /* 0: dark objects only (the paper); 1: either polarity */
+#endif
 
 FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
                                        __global short *restrict contrast, const int width,
@@ -40,6 +47,15 @@ FCL_FOVEA_KERNEL void preproc_contrast(__global const uchar *restrict frame,
 /* |c|, exact for c >= -32767 (contrast: >= -32640) */
 inline short16 abs_short(const short16 c) {
     return (c ^ (c >> 15)) - (c >> 15);
+}
+
+/* the contrast a candidate is thresholded on: C, or |C| for objects of either polarity */
+inline short16 candidate_contrast(const short16 c) {
+#if FCL_BOTH_POLARITIES
+    return abs_short(c);
+#else
+    return c;
+#endif
 }
 
 /* |c| widened to int32 lanes */
@@ -151,7 +167,7 @@ inline void threshold_strip(const int16 *left, const int16 *centre, const int16 
                             tile_stats_t *stats) {
     FCL_PIPELINE
     for (int j = 0; j < BAND_ROWS; ++j) {
-        const short16 c = contrast[j + RADIUS];
+        const short16 c = candidate_contrast(contrast[j + RADIUS]);
         const int word = (y0 + j) * (pitch / STRIP) + x0 / STRIP;
         if (!any_lane(c > bound)) {
             mask[word] = 0;
