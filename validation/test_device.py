@@ -17,6 +17,7 @@ from foveacl import (
     list_devices,
     open_device,
 )
+from foveacl.runtime.host_cpu import builds_kernels
 from foveacl.runtime.icd import runtime_libraries, vendors_folder
 
 
@@ -139,3 +140,41 @@ def test_an_alias_without_its_runtime_says_how_to_install_it(monkeypatch):
     monkeypatch.setattr(foveacl.runtime.selection, "_platforms", lambda: cl.get_platforms()[:0])
     with pytest.raises(NoOpenCLPlatformError, match=r"no OpenCL platform is 'oclgrind'.*apt-get"):
         open_device("oclgrind")
+
+
+class _FakeDevice:
+    """A PoCL CPU device as selection sees it: its platform's version and whether it builds."""
+
+    def __init__(self, version: str, log: str):
+        self.platform = type("Platform", (), {"version": version})()
+        self.log = log
+
+
+def _fake_pocls(monkeypatch, *devices: _FakeDevice) -> None:
+    monkeypatch.setattr(foveacl.runtime.selection, "_pocl_cpus", lambda platforms: list(devices))
+    monkeypatch.setattr(foveacl.runtime.selection, "builds_kernels", lambda device: device.log)
+
+
+def test_a_pocl_that_cannot_build_on_this_cpu_gives_way_to_the_next(monkeypatch):
+    """PoCL 3.0's LLVM 14 names a Zen 5 CPU 'generic' and builds nothing; Debian's PoCL 3.1 does."""
+    old = _FakeDevice("PoCL 3.0-rc2 LLVM 14.0.6", "error: unknown target CPU 'generic'")
+    new = _FakeDevice("PoCL 3.1+debian LLVM 15.0.6", "")
+    _fake_pocls(monkeypatch, old, new)
+    assert foveacl.runtime.selection.select_device("pocl") is new
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    assert foveacl.runtime.selection.select_device(None) is new
+
+
+def test_no_pocl_that_builds_says_why_and_what_to_install(monkeypatch):
+    old = _FakeDevice("PoCL 3.0-rc2 LLVM 14.0.6", "error: unknown target CPU 'generic'")
+    _fake_pocls(monkeypatch, old)
+    with pytest.raises(
+        NoOpenCLPlatformError,
+        match=r"no PoCL CPU device builds.*PoCL 3.0-rc2.*unknown target CPU 'generic'.*"
+        r"apt-get install pocl-opencl-icd",
+    ):
+        foveacl.runtime.selection.select_device("pocl")
+
+
+def test_the_probe_build_passes_on_the_default_device():
+    assert builds_kernels(default_device().device) == ""

@@ -23,8 +23,10 @@ from foveacl.cli import main
 from foveacl.evaluation.evaluation import evaluate
 from foveacl.evaluation.groundtruth import discover
 from foveacl.evaluation.report import write_reports
+from foveacl.runtime.host_cpu import RUNTIME_NOTICE
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
+from validation.quick_confirm import m_of_n_file
 
 FOVEACL = [sys.executable, "-c", "import sys; from foveacl.cli import main; sys.exit(main())"]
 FRAMES = 1500
@@ -49,6 +51,11 @@ def start(arguments: list[str], cwd: Path) -> subprocess.Popen:
         FOVEACL + arguments, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         start_new_session=True,
     )  # fmt: skip
+
+
+def own_stderr(err: str) -> str:
+    """``err`` without the lines OpenCL runtimes print while loading (:data:`RUNTIME_NOTICE`)."""
+    return "".join(line for line in err.splitlines(True) if not line.startswith(RUNTIME_NOTICE))
 
 
 def in_session(session: int) -> list[int]:
@@ -93,7 +100,10 @@ def test_detect_stops_after_the_current_frame_and_keeps_the_frames_done(
     video, tmp_path, signum, status
 ):
     outputs = ["--out", "t.txt", "--report", "r.json", "--overlay", "overlay.mp4"]
-    process = start(["detect", str(video), *outputs, "--contact-sheet", "sheet.png"], tmp_path)
+    quick = ["--params", str(m_of_n_file(tmp_path))]
+    process = start(
+        ["detect", str(video), *outputs, *quick, "--contact-sheet", "sheet.png"], tmp_path
+    )
     try:
         wait_for(lambda: overlay_started(tmp_path))
         process.send_signal(signum)
@@ -216,6 +226,6 @@ def test_evaluate_takes_its_workers_down_and_keeps_the_earlier_report(
         end_session(process)
     assert process.returncode == status, err
     name = signal.Signals(signum).name
-    assert err == f"foveacl: evaluate: stopped by {name} before it finished\n"
+    assert own_stderr(err) == f"foveacl: evaluate: stopped by {name} before it finished\n"
     assert {p: p.read_bytes() for p in report.rglob("*") if p.is_file()} == files
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report", "results"]

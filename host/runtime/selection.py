@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import pyopencl as cl
 
 from foveacl.errors import NoOpenCLPlatformError
+from foveacl.runtime.host_cpu import builds_kernels
 from foveacl.runtime.icd import register_runtimes
 
 INSTALL_HINT = (
@@ -40,6 +41,12 @@ ALIAS_HINT = {
     "oclgrind": "apt-get install oclgrind, then run under `oclgrind python ...`",
     "pocl": "pip install pocl-binary-distribution",
 }
+
+POCL_CPU_HINT = (
+    "PoCL 3.0 (pocl-binary-distribution, LLVM 14) cannot name a CPU newer than its LLVM; "
+    "Debian's PoCL 3.1 can (`apt-get install pocl-opencl-icd`; foveacl then takes it), or name "
+    "another device with PYOPENCL_CTX (`foveacl devices` lists them)"
+)
 
 
 def _platforms() -> list[cl.Platform]:
@@ -116,24 +123,52 @@ def _alias_of(platform: cl.Platform) -> str:
 
 def _device_by_alias(platforms: list[cl.Platform], alias: str) -> cl.Device:
     """The first device of the first platform that ``alias`` names (PoCL: its CPU device)."""
+    if alias == "pocl":
+        return _pocl_cpu(platforms)
     for platform in platforms:
         devices = _devices(platform)
         if _alias_of(platform) == alias and devices:
-            cpus = [d for d in devices if d.type & cl.device_type.CPU]
-            return cpus[0] if alias == "pocl" and cpus else devices[0]
+            return devices[0]
     there = ", ".join(p.name.strip() for p in platforms)
     raise NoOpenCLPlatformError(
         f"no OpenCL platform is {alias!r} (platforms: {there}); {ALIAS_HINT[alias]}"
     )
 
 
+def _pocl_cpus(platforms: list[cl.Platform]) -> list[cl.Device]:
+    """The CPU devices of every PoCL platform, in the ICD loader's order."""
+    return [
+        device
+        for platform in platforms
+        if _alias_of(platform) == "pocl"
+        for device in _devices(platform)
+        if device.type & cl.device_type.CPU
+    ]
+
+
+def _pocl_cpu(platforms: list[cl.Platform]) -> cl.Device:
+    """The first PoCL CPU device that builds kernels (:func:`.host_cpu.builds_kernels`)."""
+    candidates = _pocl_cpus(platforms)
+    failures = []
+    for device in candidates:
+        log = builds_kernels(device)
+        if not log:
+            return device
+        failures.append(f"{device.platform.version.strip()}: {log[:200]}")
+    if not candidates:
+        there = ", ".join(p.name.strip() for p in platforms)
+        raise NoOpenCLPlatformError(
+            f"no OpenCL platform is 'pocl' (platforms: {there}); {ALIAS_HINT['pocl']}"
+        )
+    raise NoOpenCLPlatformError(
+        f"no PoCL CPU device builds kernels on this CPU ({'; '.join(failures)}); {POCL_CPU_HINT}"
+    )
+
+
 def _default_device(platforms: list[cl.Platform]) -> cl.Device:
-    """PoCL's CPU device, else the first device of any platform."""
-    for platform in platforms:
-        if "portable computing language" in platform.name.lower():
-            cpus = [d for d in _devices(platform) if d.type & cl.device_type.CPU]
-            if cpus:
-                return cpus[0]
+    """PoCL's CPU device (the first that builds kernels), else the first device of any platform."""
+    if _pocl_cpus(platforms):
+        return _pocl_cpu(platforms)
     for platform in platforms:
         if _devices(platform):
             return _devices(platform)[0]

@@ -1,0 +1,55 @@
+"""OpenCL CPU runtimes on a host CPU newer than their compilers.
+
+A CPU runtime compiles kernels for the host CPU it recognises.  On a CPU its compiler predates
+(seen on AMD Zen 5 with the runtimes foveacl installs from PyPI):
+
+- PoCL 3.0 (``pocl-binary-distribution``, LLVM 14) names the CPU ``generic``, which its own
+  compiler then refuses: every build fails with ``unknown target CPU 'generic'``.  Debian's PoCL
+  3.1 (``apt-get install pocl-opencl-icd``) picks the nearest kernel library's target instead, so
+  :func:`builds_kernels` lets device selection pass over a PoCL that cannot build and take the
+  next one.
+- Intel's OpenCL CPU runtime and FPGA Emulation Platform (2025.0.5) build and run, but print
+  ``SYCL CPU RT Warning: Unknown host CPU.`` on stderr when they load (:data:`RUNTIME_NOTICE`).
+"""
+
+from __future__ import annotations
+
+import threading
+import warnings
+
+import pyopencl as cl
+
+PROBE_SOURCE = "__kernel void probe(__global int *flag) { flag[0] = 1; }"
+"""The smallest kernel: a device that cannot build it can build none of foveacl's."""
+
+RUNTIME_NOTICE = "SYCL CPU RT Warning: "
+"""How Intel's runtimes begin the lines they print on stderr while loading, when the CPU is new to
+them: not foveacl's output (the tests of exact stderr leave these lines out)."""
+
+_probed: dict[int, str] = {}
+_probing = threading.Lock()
+
+
+def builds_kernels(device: cl.Device) -> str:
+    """Whether ``device`` builds a kernel at all: ``""`` when it does, else its build log.
+
+    Probed once per device and process (a few ms with PoCL's kernel cache warm).
+    """
+    with _probing:
+        if device.int_ptr not in _probed:
+            _probed[device.int_ptr] = _probe(device)
+        return _probed[device.int_ptr]
+
+
+def _probe(device: cl.Device) -> str:
+    try:
+        context = cl.Context([device])
+        program = cl.Program(context, PROBE_SOURCE)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", cl.CompilerWarning)
+            program.build()
+    except cl.Error as error:
+        log = str(error)
+        errors = [line.strip() for line in log.splitlines() if "error:" in line]
+        return "; ".join(dict.fromkeys(errors)) or " ".join(log.split())
+    return ""
