@@ -119,6 +119,10 @@ def render_softcore(runs: dict, op_cost: dict) -> list[str]:
 
 FPGA_PIXEL_CLOCK = 165e6
 """The FPGA preprocessor's pixel clock: one pixel a cycle (paper section 6)."""
+PREPROCESSOR_TARGET_MPX = 660.0
+"""Issue 14's target for the whole preprocessor chain: 4x the FPGA's pixel clock."""
+PREPROCESSOR_AIM_MPX = 1_000.0
+"""Issue 14's aim for it: 1 Gpx/s."""
 
 
 def render_preprocessor(path: Path) -> list[str]:
@@ -153,9 +157,11 @@ def render_preprocessor(path: Path) -> list[str]:
             f"{pixels / theirs / 1e6:,.0f} | {rate * 1e6 / FPGA_PIXEL_CLOCK:.2f}x | "
             f"{ours / theirs:.2f}x |"
         )
+        target, aim = PREPROCESSOR_TARGET_MPX, PREPROCESSOR_AIM_MPX
         targets.append(
-            f"- {frame}: {rate:,.0f} Mpx/s, target >= 330 (2x the FPGA): "
-            f"**{_verdict(rate, 330, at_least=True)}**; {ours / theirs:.2f}x the OpenCV chain's "
+            f"- {frame}: {rate:,.0f} Mpx/s, issue 14's target >= {target:,.0f} (4x the FPGA): "
+            f"**{_verdict(rate, target, at_least=True)}**, aim {aim:,.0f}: "
+            f"**{_verdict(rate, aim, at_least=True)}**; {ours / theirs:.2f}x the OpenCV chain's "
             f"time, target <= 2x: **{_verdict(ours / theirs, 2.0)}**"
         )
     return [*lines, "", "Targets:", "", *targets]
@@ -227,6 +233,47 @@ def render_pipeline(path: Path) -> list[str]:
         if "cmo" in runs:
             lines.append(f"- {runs['cmo'][0] / seconds:.2f}x the CMO baseline's frame rate")
     return lines
+
+
+SOAK_MAX_GROWTH = 0.05
+"""Largest growth of the resident set size that a soak run may show (bench/test_soak_bench.py)."""
+
+
+def render_soak(path: Path) -> list[str]:
+    """The soak section: frame rate and resident set size over the long runs."""
+    runs = [
+        entry["extra_info"]
+        for entry in json.loads(path.read_text())["benchmarks"]
+        if entry["extra_info"].get("kind") == "soak"
+    ]
+    if not runs:
+        return []
+    lines = [
+        "",
+        "## Soak: memory over long runs",
+        "",
+        "`bench/test_soak_bench.py`: synthetic frames (sky gradient, drifting cloud edges, sensor "
+        "noise, a crossing intruder) cycled so that tracks are confirmed, lost and made anew all "
+        "run long. The resident set size is taken after the warm-up (kernel builds, caches, "
+        "pools) and at the end.",
+        "",
+        "| run | frames | frames/s | RSS after warm-up (MiB) | RSS at the end (MiB) | largest "
+        "(MiB) | growth |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    targets = []
+    for run in runs:
+        growth = run["rss_growth"]
+        lines.append(
+            f"| {run['what']} | {run['frames']:,} | {run['frames_per_second']:,.1f} | "
+            f"{run['rss_warm_mib']:,.1f} | {run['rss_end_mib']:,.1f} | {run['rss_max_mib']:,.1f} "
+            f"| {growth:+.2%} |"
+        )
+        targets.append(
+            f"- {run['what']}: RSS growth {growth:+.2%}, target < {SOAK_MAX_GROWTH:.0%}: "
+            f"**{_verdict(growth, SOAK_MAX_GROWTH)}**"
+        )
+    return [*lines, "", "Targets:", "", *targets]
 
 
 SUITES = {
@@ -515,6 +562,7 @@ def main(argv: list[str]) -> int:
         + render_preprocessor(results)
         + render_pipeline(results)
         + render_devices(results)
+        + render_soak(results)
     )
     if wall:
         text = render(wall, kernel, opencv, floor, machine) + "\n".join(
