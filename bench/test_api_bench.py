@@ -7,7 +7,8 @@ Two ops, binary erode 3x3 and gray 3x3 mean, on the 256 sample foveas (128x128):
   installed (PoCL; with ``foveacl[intel]`` Intel's CPU runtime too);
 - the host overhead of a call: one op on one fovea through the op API (device-resident batches,
   ``out=``) against a bare pyopencl enqueue of the same kernel, a cached ``cl.Kernel`` whose
-  arguments were set once, both in rounds of back-to-back calls waited once;
+  arguments were set once, both in rounds of back-to-back calls waited once (the op API's calls
+  after the first take its fast path for a repeated call, ``foveacl.ops.repeated_call``);
 - anchors: OpenCV per fovea, OpenCV on one 2048x2048 mosaic of the same foveas, pyclesperanto's
   ``minimum_box`` / ``mean_box`` on that mosaic on the same PoCL (the ``bench`` extra's optional
   package; skipped when it is not installed), and the memory floor (a NumPy copy of the op's

@@ -12,6 +12,7 @@ import functools
 from collections.abc import Mapping, Sequence
 
 from foveacl.ops.registry import ProcessingElement
+from foveacl.ops.repeated_call import remember, remembered
 from foveacl.runtime.active import ActiveFoveas, FoveaList, fovea_list
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext
@@ -96,6 +97,9 @@ def apply(
 ) -> object:
     """The op API's call of one PE: operands checked and placed, the target made, the PE run.
 
+    A plain call on batches into ``out`` that repeats the last call into ``out`` skips all of it
+    and enqueues the kernel bound to that call (:mod:`foveacl.ops.repeated_call`).
+
     Parameters
     ----------
     element : ProcessingElement
@@ -110,6 +114,11 @@ def apply(
     -------
     numpy.ndarray or batch, and Flags when ``flags`` is set
     """
+    plain = out is not None and not flags and active is None and device is None
+    if plain:
+        call = remembered(element, tuple(operands.values()), out, immediate)
+        if call is not None:
+            return call.run(out)
     resolved = resolve(device, operands, element.sources)
     result = target(out, resolved, BATCH_KINDS[element.target], flags)
     foveas = fovea_list(active, resolved.device, resolved.count, out is not None)
@@ -122,5 +131,10 @@ def apply(
         active=foveas,
         flags=flags,
     )
+    sources = tuple(operands.values())
+    if plain and all(
+        given is batch for given, batch in zip(sources, resolved.batches.values(), strict=True)
+    ):
+        remember(element, sources, out, immediate, resolved.device)  # every operand a batch
     value = resolved.result(result)
     return (value, resolved.per_fovea(status.read())) if flags else value

@@ -47,6 +47,9 @@ class _Batch:
         self.device = device
         self._buffer: cl.MemoryObjectHolder | None = buffer
         self.count = count
+        self.last_call: object | None = None
+        """The op API's record of the last op written into this batch
+        (:class:`foveacl.ops.repeated_call.RepeatedCall`): its fast path for a repeated call."""
 
     def __len__(self) -> int:
         return self.count
@@ -87,6 +90,7 @@ class _Batch:
         back once they are done.  Releasing twice is allowed.
         """
         self._buffer = None
+        self.last_call = None
 
     def __enter__(self) -> _Batch:
         return self
