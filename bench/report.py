@@ -477,8 +477,9 @@ def render(wall: Table, kernel: Table, opencv, floor, machine: dict) -> str:
         "- A round queues launches of one op on a device-resident batch and waits once. "
         "**Kernel time** sums the launches' OpenCL profiling events; **wall time** is the round's "
         "duration, Python API overhead included. Both are divided by launches x foveas. Every "
-        "figure is the best of 15 rounds: on this shared 2-core VM medians move by 30% between "
-        "runs (OpenCV's 3x3 blur alone between 12 and 24 us a call), minima much less.",
+        "figure is the best of 15 rounds: on a shared 2-core VM medians move by 30% between "
+        "runs, minima much less, and the VM a run lands on moves every figure, OpenCV's too: "
+        "compare the ratios of one run, not absolute times across runs.",
         "- OpenCV: per call on one 128x128 fovea, from rounds of back-to-back calls (float32 gray, "
         "uint8 binary; scikit-image for reconstruct).",
         "- FPGA: the paper's Spartan-6 from the cycle model (gray op 16,384 cycles at 150 MHz, "
