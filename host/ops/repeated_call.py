@@ -122,6 +122,6 @@ def remember(
     second = sources[1].buffer if len(sources) > 1 else first
     kernel.set_args(first, second, target.buffer, unit.unused_flags_buffer, np.float32(immediate))
     buffers = (*(source.buffer for source in sources), target.buffer)
-    previous.kernel = kernel
     previous.width = unit.kernels.work_group_width(kernel)
     previous.foreign = any(getattr(b, "home_queue", None) is not unit.queue for b in buffers)
+    previous.kernel = kernel  # last: a record with a kernel is complete
