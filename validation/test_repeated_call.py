@@ -1,20 +1,14 @@
 """The op API's fast path for a repeated ``op(x, out=y)`` on batches (issue 14): the same results
-as the checked path, on every device, and the same errors."""
+as the checked path (OpenCV's, through :mod:`foveacl.ops.reference`), on every device, and the
+same errors."""
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 import pytest
 
 from foveacl import BinaryBatch, GrayBatch, InputTypeError, InputValueError, binary, gray
-
-SQUARE = np.ones((3, 3), np.uint8)
-
-
-def _erode(pixels: np.ndarray) -> np.ndarray:
-    """OpenCV's erosion of each fovea (default border: outside pixels take no part)."""
-    return np.stack([cv2.erode(p.astype(np.uint8), SQUARE) for p in pixels]).astype(bool)
+from foveacl.ops import reference
 
 
 @pytest.fixture
@@ -28,7 +22,7 @@ def test_a_repeated_call_binds_a_kernel_and_stays_exact(device, masks):
     for _ in range(4):
         assert binary.erode(source, out=target) is target
     assert target.last_call is not None and target.last_call.kernel is not None
-    np.testing.assert_array_equal(target.to_numpy(), _erode(first))
+    np.testing.assert_array_equal(target.to_numpy(), reference.erode(first))
 
 
 def test_the_bound_call_reads_the_source_as_it_is_now(device, masks):
@@ -39,7 +33,7 @@ def test_the_bound_call_reads_the_source_as_it_is_now(device, masks):
         binary.erode(source, out=target)
     binary.logic_or(other, other, out=source)  # the source's content changes under the binding
     binary.erode(source, out=target)
-    np.testing.assert_array_equal(target.to_numpy(), _erode(second))
+    np.testing.assert_array_equal(target.to_numpy(), reference.erode(second))
 
 
 def test_another_source_or_op_into_the_same_target_is_not_the_bound_call(device, masks):
@@ -49,10 +43,9 @@ def test_another_source_or_op_into_the_same_target_is_not_the_bound_call(device,
     for _ in range(3):
         binary.erode(a, out=target)
     binary.erode(b, out=target)
-    np.testing.assert_array_equal(target.to_numpy(), _erode(second))
+    np.testing.assert_array_equal(target.to_numpy(), reference.erode(second))
     binary.dilate(b, out=target)
-    dilated = np.stack([cv2.dilate(p.astype(np.uint8), SQUARE) for p in second]).astype(bool)
-    np.testing.assert_array_equal(target.to_numpy(), dilated)
+    np.testing.assert_array_equal(target.to_numpy(), reference.dilate(second))
 
 
 def test_a_changed_immediate_is_not_the_bound_call(device, rng):
@@ -94,7 +87,7 @@ def test_numpy_operands_never_take_the_fast_path(device, masks):
     assert target.last_call is None
     pixels[...] = second
     binary.erode(pixels, out=target)
-    np.testing.assert_array_equal(target.to_numpy(), _erode(second))
+    np.testing.assert_array_equal(target.to_numpy(), reference.erode(second))
 
 
 def test_a_target_of_the_wrong_kind_is_refused_after_a_bound_call(device, masks):

@@ -1,22 +1,21 @@
 """Launching a processing element: the one path of the op API and of the soft core's step and
 batched modes.
 
-Every PE kernel has the instruction word's signature (``kernels/common/foveacl.h``): sources ``a``
-and ``b`` (a one-source PE gets ``a`` twice), target ``dst``, the status lines and the immediate.
-So one launch serves every row of the registry.
+Every PE kernel has the instruction word's signature (:mod:`foveacl.ops.pe_signature`), so one
+launch serves every row of the registry.
 """
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Mapping, Sequence
 
+from foveacl.ops.pe_signature import pe_arguments, pe_defines
 from foveacl.ops.registry import ProcessingElement
 from foveacl.ops.repeated_call import remember, remembered
 from foveacl.runtime.active import ActiveFoveas, FoveaList, fovea_list
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext
-from foveacl.runtime.launch import FLAGS_DEFINE, launch, work_items_defines
+from foveacl.runtime.launch import launch
 from foveacl.runtime.operands import resolve, target
 from foveacl.runtime.status import StatusLines
 
@@ -62,27 +61,15 @@ def execute(
     status = StatusLines(
         unit, destination.count, flags and element.drives_status, partial=active is not None
     )
-    first = sources[0].buffer
-    second = sources[1].buffer if len(sources) > 1 else first
     launch(
         unit,
         (element.kernel_file, element.kernel),
         destination.count,
-        first,
-        second,
-        destination.buffer,
-        status.buffer,
-        float(immediate),
-        defines=_defines(status.enabled, unit.work_items),
+        *pe_arguments(sources, destination, status.buffer, immediate),
+        defines=pe_defines(status.enabled, unit.work_items),
         active=active,
     )
     return status
-
-
-@functools.cache
-def _defines(flags: bool, work_items: int) -> tuple[str, ...]:
-    """The build options of a PE kernel with or without status lines, of ``work_items``."""
-    return (*(FLAGS_DEFINE if flags else ()), *work_items_defines(work_items))
 
 
 def apply(
@@ -114,9 +101,10 @@ def apply(
     -------
     numpy.ndarray or batch, and Flags when ``flags`` is set
     """
+    sources = tuple(operands.values())
     plain = out is not None and not flags and active is None and device is None
     if plain:
-        call = remembered(element, tuple(operands.values()), out, immediate)
+        call = remembered(element, sources, out, immediate)
         if call is not None:
             return call.run(out)
     resolved = resolve(device, operands, element.sources)
@@ -131,7 +119,6 @@ def apply(
         active=foveas,
         flags=flags,
     )
-    sources = tuple(operands.values())
     if plain and all(
         given is batch for given, batch in zip(sources, resolved.batches.values(), strict=True)
     ):

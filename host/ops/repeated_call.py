@@ -20,14 +20,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
 import pyopencl as cl
 
+from foveacl.ops.pe_signature import pe_arguments, pe_defines
 from foveacl.ops.registry import ProcessingElement
 from foveacl.runtime.batch import BinaryBatch, GrayBatch
 from foveacl.runtime.device import DeviceContext
-from foveacl.runtime.kernel_cache import scalar_key
-from foveacl.runtime.launch import work_items_defines
+from foveacl.runtime.kernel_cache import scalar_arg, scalar_key
 
 Batch = GrayBatch | BinaryBatch
 
@@ -115,13 +114,11 @@ def remember(
         target.last_call = RepeatedCall(element, tuple(sources), scalar_key(float(immediate)), unit)
         return
     kernel = cl.Kernel(
-        unit.kernels.program(element.kernel_file, work_items_defines(unit.work_items)),
+        unit.kernels.program(element.kernel_file, pe_defines(False, unit.work_items)),
         element.kernel,
     )
-    first = sources[0].buffer
-    second = sources[1].buffer if len(sources) > 1 else first
-    kernel.set_args(first, second, target.buffer, unit.unused_flags_buffer, np.float32(immediate))
-    buffers = (*(source.buffer for source in sources), target.buffer)
+    *buffers, value = pe_arguments(sources, target, unit.unused_flags_buffer, immediate)
+    kernel.set_args(*buffers, scalar_arg(value))
     previous.width = unit.kernels.work_group_width(kernel)
     previous.foreign = any(getattr(b, "home_queue", None) is not unit.queue for b in buffers)
     previous.kernel = kernel  # last: a record with a kernel is complete
