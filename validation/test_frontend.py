@@ -41,6 +41,51 @@ def test_neighbouring_candidates_share_a_fovea():
     assert len(place_foveas(counts)) == 2
 
 
+def greedy_cover_by_definition(counts: np.ndarray, min_count: int, limit: int | None):
+    """The placement rule of foveacl.frontend.placement written from its definition: every
+    position of a fovea inside the tile grid that contains the seed, weighed afresh."""
+    counts = np.where(counts >= min_count, counts, 0).astype(np.int64)
+    uncovered = counts.copy()
+    tiles_y, tiles_x = counts.shape
+    positions = [
+        (y, x) for y in range(max(tiles_y - 4, 0) + 1) for x in range(max(tiles_x - 4, 0) + 1)
+    ]
+    seeds = sorted(zip(*np.nonzero(counts), strict=True), key=lambda t: (-counts[t], t))
+    foveas, scores = [], []
+    for ty, tx in seeds:
+        if limit is not None and len(foveas) >= limit:
+            break
+        if not uncovered[ty, tx]:
+            continue
+        y0, x0 = max(
+            ((y, x) for y, x in positions if y <= ty < y + 4 and x <= tx < x + 4),
+            key=lambda p: (
+                uncovered[p[0] : p[0] + 4, p[1] : p[1] + 4].sum(),
+                -abs(2 * (p[0] - ty) + 3) - abs(2 * (p[1] - tx) + 3),
+                -p[0],
+                -p[1],
+            ),
+        )
+        uncovered[y0 : y0 + 4, x0 : x0 + 4] = 0
+        foveas.append([x0 * TILE, y0 * TILE, 128, 128])
+        scores.append(int(counts[y0 : y0 + 4, x0 : x0 + 4].sum()))
+    ranked = np.argsort(-np.asarray(scores, np.int64), kind="stable")
+    return np.asarray(foveas, np.int64).reshape(-1, 4)[ranked], np.asarray(scores)[ranked]
+
+
+def test_placement_follows_its_rule_on_random_tile_counts(rng):
+    for trial in range(150):
+        shape = tuple(int(n) for n in rng.integers(1, (14, 24)))
+        counts = np.zeros(shape, np.uint32)
+        spots = rng.integers(0, shape, size=(int(rng.integers(0, counts.size + 1)), 2))
+        counts[spots[:, 0], spots[:, 1]] = rng.integers(1, (3, 40, 900)[trial % 3], len(spots))
+        min_count, limit = int(rng.integers(1, 3)), (None, 1, 4)[trial % 3]
+        foveas, scores = greedy_cover_by_definition(counts, min_count, limit)
+        placement = place_foveas(counts, min_count, limit)
+        assert placement.foveas.tolist() == foveas.tolist(), (trial, shape)
+        assert placement.scores.tolist() == scores.tolist(), (trial, shape)
+
+
 def test_min_count_and_empty_frames():
     counts = np.zeros((6, 6), np.uint32)
     assert len(place_foveas(counts)) == 0

@@ -50,23 +50,39 @@ class Placement:
         return Placement(self.foveas[:count], self.scores[:count])
 
 
-def window_sums(values: np.ndarray, y0: int, x0: int, rows: int, columns: int) -> np.ndarray:
-    """Sums of the 4 x 4-tile windows whose top-left corners are (y0 .. y0+rows-1, x0 ..);
-    tiles past the edge of ``values`` count zero.  From the block's integral image: four
-    lookups a window, exact in int64."""
-    block = values[y0 : y0 + rows + FOVEA_TILES - 1, x0 : x0 + columns + FOVEA_TILES - 1]
-    integral = np.zeros((rows + FOVEA_TILES, columns + FOVEA_TILES), np.int64)
-    integral[1 : block.shape[0] + 1, 1 : block.shape[1] + 1] = block.cumsum(0).cumsum(1)
-    integral[block.shape[0] + 1 :, 1:] = integral[block.shape[0], 1:]
-    integral[:, block.shape[1] + 1 :] = integral[:, block.shape[1], None]
-    f = FOVEA_TILES
-    return integral[f:, f:] - integral[:-f, f:] - integral[f:, :-f] + integral[:-f, :-f]
+def _window_sum(rows: list[list[int]], y: int, x: int) -> int:
+    """The sum of the 4 x 4-tile window at (y, x) of ``rows``; tiles past the edge count zero."""
+    return sum(sum(row[x : x + FOVEA_TILES]) for row in rows[y : y + FOVEA_TILES])
+
+
+def _best_position(
+    uncovered: list[list[int]], ty: int, tx: int, last_y: int, last_x: int
+) -> tuple[int, int]:
+    """Of the fovea positions (top-left tiles) that contain tile (ty, tx), the one that covers
+    the most uncovered candidate pixels; ties: the one whose centre is nearest the tile (in
+    half tiles, city-block), then the first from the top, then from the left."""
+    ys = range(min(max(ty - FOVEA_TILES + 1, 0), last_y), min(ty, last_y) + 1)
+    xs = range(min(max(tx - FOVEA_TILES + 1, 0), last_x), min(tx, last_x) + 1)
+    # the tiles any of those positions covers (tiles past the edge are absent: they count zero)
+    block = [row[xs[0] : xs[-1] + FOVEA_TILES] for row in uncovered[ys[0] : ys[-1] + FOVEA_TILES]]
+    best, best_key = (ys[0], xs[0]), None
+    for i, y in enumerate(ys):
+        columns = [sum(column) for column in zip(*block[i : i + FOVEA_TILES], strict=True)]
+        for j, x in enumerate(xs):
+            offset = abs(2 * (y - ty) + FOVEA_TILES - 1) + abs(2 * (x - tx) + FOVEA_TILES - 1)
+            key = (sum(columns[j : j + FOVEA_TILES]), -offset)
+            if best_key is None or key > best_key:
+                best, best_key = (y, x), key
+    return best
 
 
 def place_foveas(
     tile_counts: np.ndarray, min_count: int = 1, limit: int | None = None
 ) -> Placement:
     """Cover every candidate tile of ``tile_counts`` with foveas (see the module docstring).
+
+    The cover works on Python lists: a frame places a few dozen foveas, each weighing at most
+    16 positions of 16 tiles, where NumPy's cost per call would outweigh the arithmetic.
 
     Parameters
     ----------
@@ -85,26 +101,20 @@ def place_foveas(
     counts = np.where(tile_counts >= min_count, tile_counts, 0).astype(np.int64)
     tiles_y, tiles_x = counts.shape
     last_y, last_x = max(tiles_y - FOVEA_TILES, 0), max(tiles_x - FOVEA_TILES, 0)
-    uncovered = counts.copy()
     seeds = np.argwhere(counts > 0)
     order = np.lexsort((seeds[:, 1], seeds[:, 0], -counts[seeds[:, 0], seeds[:, 1]]))
+    candidates, uncovered = counts.tolist(), counts.tolist()
     foveas, scores = [], []
-    for ty, tx in seeds[order]:
+    for ty, tx in seeds[order].tolist():
         if limit is not None and len(foveas) >= limit:
             break
-        if not uncovered[ty, tx]:
+        if not uncovered[ty][tx]:
             continue
-        # the fovea positions containing the seed, and what each would cover
-        ys = np.arange(min(max(ty - FOVEA_TILES + 1, 0), last_y), min(ty, last_y) + 1)
-        xs = np.arange(min(max(tx - FOVEA_TILES + 1, 0), last_x), min(tx, last_x) + 1)
-        gained = window_sums(uncovered, ys[0], xs[0], len(ys), len(xs))
-        offset = np.abs(ys[:, None] + 1.5 - ty) + np.abs(xs[None, :] + 1.5 - tx)  # halves
-        key = gained * 64 - (offset * 2).astype(np.int64)  # most gained, then most central
-        row, column = np.unravel_index(np.argmax(key), key.shape)  # first best: top, left
-        y0, x0 = int(ys[row]), int(xs[column])
-        uncovered[y0 : y0 + FOVEA_TILES, x0 : x0 + FOVEA_TILES] = 0
+        y0, x0 = _best_position(uncovered, ty, tx, last_y, last_x)
+        for row in uncovered[y0 : y0 + FOVEA_TILES]:
+            row[x0 : x0 + FOVEA_TILES] = [0] * len(row[x0 : x0 + FOVEA_TILES])
         foveas.append((x0 * TILE, y0 * TILE, FOVEA_TILES * TILE, FOVEA_TILES * TILE))
-        scores.append(int(counts[y0 : y0 + FOVEA_TILES, x0 : x0 + FOVEA_TILES].sum()))
+        scores.append(_window_sum(candidates, y0, x0))
     if not foveas:
         return Placement(np.zeros((0, 4), np.int64), np.zeros(0, np.int64))
     ranked = np.argsort(-np.asarray(scores), kind="stable")
