@@ -73,13 +73,17 @@ def test_the_window_keeps_only_recent_contrasts():
     assert looming.growth().points == 20
 
 
-def _clutter_run(params: TrackerParams | None, contrast, rate_px: float = 0.0, frames: int = 160):
-    """A point at (200 + rate t, 200) on flat sky among clouds (surroundings 3), the camera still;
-    ``contrast(t)`` its contrast.  Returns the frames with a confirmed track."""
+def _clutter_run(
+    params: TrackerParams | None, contrast, rate_px: float = 0.0, frames: int = 160,
+    texture=lambda frame: 0.3,
+):  # fmt: skip
+    """A point at (200 + rate t, 200) among clouds (surroundings 3), the camera still;
+    ``contrast(t)`` its contrast, ``texture(frame)`` its own background's (flat sky: 0.3).
+    Returns the frames with a confirmed track."""
     tracker = Tracker(RIG, FPS, params)
     confirmed = []
     for frame in range(1, frames + 1):
-        background = BackgroundMotion(0.0, 0.0, 0.3, 0.0, 0.0, surroundings=3.0)
+        background = BackgroundMotion(0.0, 0.0, texture(frame), 0.0, 0.0, surroundings=3.0)
         detection = Detection(
             200 + rate_px * frame, 200, 2, 2, contrast(frame / FPS), 10, background
         )
@@ -98,6 +102,29 @@ def test_among_clutter_an_approaching_point_is_confirmed_once_it_grows():
     confirmed = _clutter_run(None, lambda t: _approach_contrast(t, start_range=2000.0))
     hits = TrackerParams().growth_min_hits
     assert confirmed and hits <= confirmed[0] <= hits + 60
+
+
+def test_in_front_of_texture_growth_must_be_the_stronger(rng):
+    """The same noisy approach, its own background textured (texture 3, the cloud behind it) in
+    every frame, in every third frame, or never: where the share reaches textured_growth_share
+    its growth is held to textured_growth_sigmas, and it is confirmed later or not at all."""
+    params = TrackerParams(textured_growth_share=0.5, textured_growth_sigmas=12.0)
+    strict = TrackerParams(textured_growth_share=0.5, textured_growth_sigmas=math.inf)
+    noise = np.exp(rng.normal(0, 0.1, 302))
+
+    def approach(params, texture):
+        return _clutter_run(
+            params, lambda t: _approach_contrast(t, 2000.0) * noise[round(t * FPS)],
+            texture=texture, frames=300,
+        )  # fmt: skip
+
+    flat = approach(params, lambda frame: 0.3)
+    behind = approach(params, lambda frame: 3.0)
+    sometimes = approach(params, lambda frame: 3.0 if frame % 3 == 0 else 0.3)
+    assert flat and sometimes and behind
+    assert flat[0] == sometimes[0] < behind[0]  # a third textured is under the share
+    assert approach(strict, lambda frame: 3.0) == []
+    assert approach(strict, lambda frame: 0.3)[0] == flat[0]
 
 
 def test_a_fragment_that_wanders_for_long_and_then_grows_a_little_is_not_confirmed():

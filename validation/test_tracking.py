@@ -327,6 +327,9 @@ def test_bad_frame_rate(fps):
         ({"ttc_window_s": 0.0}, "ttc_window_s"),
         ({"ttc_min_points": 2}, "ttc_min_points"),
         ({"size_bias_px": 1.0}, "size_bias_px"),
+        ({"textured_growth_share": 1.5}, "textured_growth_share"),
+        ({"textured_growth_sigmas": -1.0}, "textured_growth_sigmas"),
+        ({"growth_sigmas": math.inf}, "growth_sigmas"),  # only the texture tests take inf
     ],
 )
 def test_bad_parameters(change, name):
@@ -344,7 +347,12 @@ def test_bad_frames_and_detections():
         with pytest.raises(ValueError, match="frame: expected an integer above the previous"):
             tracker.update(frame, [])
     good = detection(10, 10)
-    for field, value in [("x", math.nan), ("width", math.inf), ("score", math.nan)]:
+    for field, value in [
+        ("x", math.nan),
+        ("width", math.inf),
+        ("score", math.nan),
+        ("contrast", "12"),
+    ]:
         bad = dataclasses.replace(good, **{field: value})
         with pytest.raises(ValueError, match=rf"detections\[1\]\.{field}: expected a finite"):
             tracker.update(6, [good, bad])

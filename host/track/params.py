@@ -25,6 +25,11 @@ def _check_number(name: str, value: object, integer: bool) -> None:
         raise InputValueError(f"{name}: expected a finite number, got {value!r}")
 
 
+_MAY_BE_INFINITE = ("background_texture", "textured_growth_sigmas")
+"""Fields for which ``inf`` turns a test off (no background counts as textured; no growth in
+front of texture confirms)."""
+
+
 @dataclass(frozen=True)
 class TrackerParams:
     """Tunable parameters of :class:`~foveacl.track.tracker.Tracker`.
@@ -94,6 +99,17 @@ class TrackerParams:
         have grown by at least half that (:meth:`~foveacl.track.looming.Looming.lifelong_slope`).
     growth_sigmas : float
         Standard errors by which that growth must exceed 0: 5.
+    textured_growth_share, textured_growth_sigmas : float
+        A track at least ``textured_growth_share`` of whose probed detections had a textured
+        background of their own (``background_texture``: the object seen against cloud or
+        terrain) must grow by ``textured_growth_sigmas`` standard errors where that is the
+        stronger test.  In front of texture the ring contrast follows the texture behind the
+        object as much as the object: a cloud's fragment that brightens as its cloud evolves
+        grows like an approaching aircraft.  ``inf`` confirms no track in front of texture by
+        its growth.  The defaults (1.0, 5.0) leave the growth test as it is; on dev, 0.5 and
+        ``inf`` halved the false tracks (66 to 34 in 17,910 frames) for one encounter of 24 fewer
+        (``bench/evaluation/dev-sweeps.md``), not yet the default: ``test`` and ``empty`` have
+        not been re-run with it.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against
@@ -133,13 +149,15 @@ class TrackerParams:
     growth_min_hits: int = 40
     min_growth: float = 0.08
     growth_sigmas: float = 5.0
+    textured_growth_share: float = 1.0
+    textured_growth_sigmas: float = 5.0
     clear_surroundings: float = 0.0
     max_pending_frames: int = 600
 
     def __post_init__(self) -> None:
         for field in fields(self):
-            if field.name == "background_texture" and self.background_texture == math.inf:
-                continue  # inf: the background test is off
+            if field.name in _MAY_BE_INFINITE and getattr(self, field.name) == math.inf:
+                continue  # inf: that test is off
             _check_number(field.name, getattr(self, field.name), integer=field.type == "int")
         for name in ("confirm_hits", "confirm_window", "gate", "measurement_sigma_deg"):
             self._require(name, getattr(self, name) > 0, "a positive value")
@@ -161,8 +179,11 @@ class TrackerParams:
         self._require("against_background_hits", self.against_background_hits >= 3, "at least 3")
         self._require("growth_window_s", self.growth_window_s > 0, "a positive value")
         self._require("growth_min_hits", self.growth_min_hits >= 4, "at least 4")
-        for name in ("min_growth", "growth_sigmas", "clear_surroundings"):
+        for name in ("min_growth", "growth_sigmas", "textured_growth_sigmas", "clear_surroundings"):
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
+        self._require(
+            "textured_growth_share", 0 <= self.textured_growth_share <= 1, "0 <= value <= 1"
+        )
         self._require(
             "max_pending_frames",
             self.max_pending_frames >= self.confirm_window,

@@ -26,7 +26,10 @@ detections alone.  Any other track that moves with its reference is confirmed on
 (:mod:`foveacl.track.looming`): an aircraft on a collision course holds its bearing like the
 clouds behind it, but grows.  An isolated cloudlet on clear sky also holds its bearing and
 persists like a distant aircraft: ``clear_surroundings`` 0 asks every track for that evidence
-(fewer false tracks, later confirmations: ``bench/evaluation/dev-sweeps.md``).
+(fewer false tracks, later confirmations: ``bench/evaluation/dev-sweeps.md``).  In front of
+texture (a track whose own background was textured in a share ``textured_growth_share`` of its
+probed detections) growth can be asked to be the stronger, ``textured_growth_sigmas``: there the
+ring contrast follows the cloud behind the object as much as the object.
 """
 
 from __future__ import annotations
@@ -60,6 +63,7 @@ class RelativeMotion:
     tolerance_deg_s: float
     measured: int = 0
     cluttered: int = 0
+    textured: int = 0
     origin: tuple[float, float, float] | None = None
     """Time and direction of the first probed detection."""
     directions: LineSums = field(default_factory=lambda: LineSums(2))
@@ -73,11 +77,13 @@ class RelativeMotion:
         direction: tuple[float, float],
         rate: tuple[float, float] | None,
         cluttered: bool,
+        textured: bool = False,
     ) -> None:
         """One detection at ``time`` (s) in ``direction`` (deg); ``rate``, the angular rate (deg/s)
         of its reference when its background was probed; ``cluttered`` when clouds or terrain
-        were about it."""
+        were about it, ``textured`` when they were behind it."""
         self.cluttered += cluttered
+        self.textured += textured
         if rate is not None:
             self.measured += 1
             self.rate_sums += (rate[0], rate[1], rate[0] ** 2, rate[1] ** 2)
@@ -91,6 +97,11 @@ class RelativeMotion:
     def cluttered_fraction(self) -> float:
         """The share of the probed detections that had clutter about them."""
         return self.cluttered / self.measured if self.measured else 0.0
+
+    @property
+    def textured_fraction(self) -> float:
+        """The share of the probed detections whose own background was textured."""
+        return self.textured / self.measured if self.measured else 0.0
 
     def chi2(self) -> float:
         """The z^2 of the module's text; 0 with fewer than three probed detections."""
@@ -141,7 +152,10 @@ def may_confirm(
     if looming.lifelong_slope() < params.min_growth / 2:
         return False
     growth = looming.growth()
-    return growth.slope >= params.min_growth and growth.z >= params.growth_sigmas
+    sigmas = params.growth_sigmas
+    if relative.textured_fraction >= params.textured_growth_share:
+        sigmas = max(sigmas, params.textured_growth_sigmas)  # in front of texture: the stronger
+    return growth.slope >= params.min_growth and growth.z >= sigmas
 
 
 def background_rates(
@@ -151,21 +165,57 @@ def background_rates(
     textured (``background_texture``), else the median of the textured ones within
     ``background_radius`` pixels in this frame (a wisp on flat sky beside its cloud moves with
     that cloud), else the camera's (the sky's distance); None where its background was not
-    probed."""
-    rates = [_own_rate(d, rig, fps, params.background_texture) for d in detections]
-    known = [(d.x, d.y, r) for d, r in zip(detections, rates, strict=True) if r is not None]
-    xy = np.array([(x, y) for x, y, _rate in known]).reshape(-1, 2)
-    values = np.array([rate for _x, _y, rate in known]).reshape(-1, 2)
+    probed.  Every detection's rates come from one pass over the frame's detections."""
+    probed = [index for index, d in enumerate(detections) if d.background is not None]
+    rates: list[tuple[float, float] | None] = [None] * len(detections)
+    if not probed:
+        return rates
+    motions = [detections[index].background for index in probed]
+    xy = np.array([(detections[index].x, detections[index].y) for index in probed], float)
+    own = np.array([(m.dx, m.dy) for m in motions], float)
+    camera = np.array([(m.camera_dx, m.camera_dy) for m in motions], float)
+    textured = np.array([m.texture >= params.background_texture for m in motions])
+    own_rates = _rates(xy, own, rig, fps)
+    known_xy, known = xy[textured], own_rates[textured]
     limit = params.background_radius**2
-    for index, detection in enumerate(detections):
-        if rates[index] is None and detection.background is not None:
-            near = ((xy - (detection.x, detection.y)) ** 2).sum(axis=1) <= limit
-            if near.any():
-                rates[index] = tuple(float(v) for v in np.median(values[near], axis=0))
-            else:
-                motion = detection.background
-                rates[index] = _rate(detection, rig, fps, motion.camera_dx, motion.camera_dy)
+    camera_rates = _rates(xy, camera, rig, fps)
+    for row, index in enumerate(probed):
+        if textured[row]:
+            rates[index] = (float(own_rates[row, 0]), float(own_rates[row, 1]))
+            continue
+        near = ((known_xy - xy[row]) ** 2).sum(axis=1) <= limit
+        if near.any():
+            rates[index] = (_median(known[near, 0]), _median(known[near, 1]))
+        else:
+            rates[index] = (float(camera_rates[row, 0]), float(camera_rates[row, 1]))
     return rates
+
+
+def _median(values: np.ndarray) -> float:
+    """The median of a few values, as ``numpy.median`` gives it (the middle one, or the mean of
+    the middle two: their sum halved), NaN where one is, without its cost per call."""
+    ordered = sorted(values.tolist())
+    if any(map(math.isnan, ordered)):
+        return math.nan  # as numpy.median: NaN in, NaN out
+    middle = len(ordered) // 2
+    if len(ordered) % 2:
+        return ordered[middle]
+    return (ordered[middle - 1] + ordered[middle]) / 2
+
+
+def _rates(xy: np.ndarray, shifts: np.ndarray, rig: CameraRig, fps: float) -> np.ndarray:
+    """The angular rates (n, 2), deg/s, of displacements ``shifts`` (n, 2) per frame at the
+    pixels ``xy`` (n, 2)."""
+    moved = xy + shifts
+    start = rig.to_angles(xy[:, 0], xy[:, 1])
+    end = rig.to_angles(moved[:, 0], moved[:, 1])
+    return np.stack([(end[0] - start[0]) * fps, (end[1] - start[1]) * fps], axis=1)
+
+
+def textured(detection: Detection, params: TrackerParams) -> bool:
+    """Whether a probed detection's own background was textured: cloud or terrain behind it."""
+    motion = detection.background
+    return motion is not None and motion.texture >= params.background_texture
 
 
 def cluttered(detection: Detection, params: TrackerParams) -> bool:
@@ -175,23 +225,3 @@ def cluttered(detection: Detection, params: TrackerParams) -> bool:
     return motion is not None and max(motion.texture, motion.surroundings) >= (
         params.background_texture
     )
-
-
-def _own_rate(
-    detection: Detection, rig: CameraRig, fps: float, texture: float
-) -> tuple[float, float] | None:
-    """The angular rate (deg/s) of a detection's background when it is textured, else None."""
-    background = detection.background
-    if background is None or not background.texture >= texture:
-        return None
-    return _rate(detection, rig, fps, background.dx, background.dy)
-
-
-def _rate(
-    detection: Detection, rig: CameraRig, fps: float, dx: float, dy: float
-) -> tuple[float, float]:
-    """The angular rate (deg/s) of a displacement (dx, dy) per frame at a detection's pixel."""
-    (az0, az1), (el0, el1) = rig.to_angles(
-        np.array([detection.x, detection.x + dx]), np.array([detection.y, detection.y + dy])
-    )
-    return (float(az1 - az0) * fps, float(el1 - el0) * fps)

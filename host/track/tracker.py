@@ -60,6 +60,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import fields
 from numbers import Integral, Real
+from operator import attrgetter
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -71,8 +72,25 @@ from foveacl.track.approach import fit_approach
 from foveacl.track.kalman import KalmanFilter, mahalanobis2_each
 from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
-from foveacl.track.relative_motion import RelativeMotion, background_rates, cluttered, may_confirm
+from foveacl.track.relative_motion import (
+    RelativeMotion,
+    background_rates,
+    cluttered,
+    may_confirm,
+    textured,
+)
 from foveacl.track.report import TrackReport
+
+_NUMBER_FIELDS = tuple(f.name for f in fields(Detection) if f.name != "background")
+"""A detection's numbers; ``background`` is optional, and the detector's own record."""
+_numbers_of = attrgetter(*_NUMBER_FIELDS)
+
+
+def _finite_number(value: object) -> bool:
+    """Whether ``value`` is a finite real number (``type`` first: a float is the common case,
+    and the check against the ABC costs far more)."""
+    return (type(value) is float or isinstance(value, Real)) and math.isfinite(value)
+
 
 _UNASSIGNABLE = 1e12
 """Cost of a pair outside the gate, so that the assignment never prefers one."""
@@ -113,7 +131,7 @@ class _Track:
         self.looming.add(time, detection.contrast)
         self.relative.add(
             time, (float(position[0]), float(position[1])), background_rate,
-            cluttered(detection, self.params),
+            cluttered(detection, self.params), textured(detection, self.params),
         )  # fmt: skip
 
     def hit(
@@ -206,13 +224,10 @@ class Tracker:
                 raise InputTypeError(
                     f"detections[{index}]: expected a Detection, got {type(detection).__name__}"
                 )
-            for field in fields(Detection):
-                value = getattr(detection, field.name)
-                if field.name == "background":
-                    continue  # optional, and the detector's own record
-                if not isinstance(value, Real) or not math.isfinite(value):
+            for name, value in zip(_NUMBER_FIELDS, _numbers_of(detection), strict=True):
+                if not _finite_number(value):
                     raise InputValueError(
-                        f"detections[{index}].{field.name}: expected a finite number, got {value!r}"
+                        f"detections[{index}].{name}: expected a finite number, got {value!r}"
                     )
             if detection.width < 1 or detection.height < 1:
                 raise InputValueError(
