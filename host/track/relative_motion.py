@@ -174,13 +174,13 @@ def background_rates(
     xy = np.array([(detections[index].x, detections[index].y) for index in probed], float)
     own = np.array([(m.dx, m.dy) for m in motions], float)
     camera = np.array([(m.camera_dx, m.camera_dy) for m in motions], float)
-    textured = np.array([m.texture >= params.background_texture for m in motions])
+    own_textured = np.array([m.texture >= params.background_texture for m in motions])
     own_rates = _rates(xy, own, rig, fps)
-    known_xy, known = xy[textured], own_rates[textured]
+    known_xy, known = xy[own_textured], own_rates[own_textured]
     limit = params.background_radius**2
     camera_rates = _rates(xy, camera, rig, fps)
     for row, index in enumerate(probed):
-        if textured[row]:
+        if own_textured[row]:
             rates[index] = (float(own_rates[row, 0]), float(own_rates[row, 1]))
             continue
         near = ((known_xy - xy[row]) ** 2).sum(axis=1) <= limit
