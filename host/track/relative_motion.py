@@ -77,7 +77,7 @@ class RelativeMotion:
         direction: tuple[float, float],
         rate: tuple[float, float] | None,
         cluttered: bool,
-        textured: bool = False,
+        textured: bool,
     ) -> None:
         """One detection at ``time`` (s) in ``direction`` (deg); ``rate``, the angular rate (deg/s)
         of its reference when its background was probed; ``cluttered`` when clouds or terrain
