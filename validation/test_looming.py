@@ -107,9 +107,10 @@ def test_among_clutter_an_approaching_point_is_confirmed_once_it_grows():
 def test_in_front_of_texture_growth_must_be_the_stronger(rng):
     """The same noisy approach, its own background textured (texture 3, the cloud behind it) in
     every frame, in every third frame, or never: where the share reaches textured_growth_share
-    its growth is held to textured_growth_sigmas, and it is confirmed later or not at all."""
+    its growth is held to textured_growth_sigmas, and it is confirmed later, or with the defaults
+    not at all."""
     params = TrackerParams(textured_growth_share=0.5, textured_growth_sigmas=12.0)
-    strict = TrackerParams(textured_growth_share=0.5, textured_growth_sigmas=math.inf)
+    strict = TrackerParams()  # the defaults: share 0.5, and growth in front of texture never
     noise = np.exp(rng.normal(0, 0.1, 302))
 
     def approach(params, texture):

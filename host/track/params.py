@@ -106,10 +106,10 @@ class TrackerParams:
         stronger test.  In front of texture the ring contrast follows the texture behind the
         object as much as the object: a cloud's fragment that brightens as its cloud evolves
         grows like an approaching aircraft.  ``inf`` confirms no track in front of texture by
-        its growth.  The defaults (1.0, 5.0) leave the growth test as it is; on dev, 0.5 and
-        ``inf`` halved the false tracks (66 to 34 in 17,910 frames) for one encounter of 24 fewer
-        (``bench/evaluation/dev-sweeps.md``), not yet the default: ``test`` and ``empty`` have
-        not been re-run with it.
+        its growth.  The defaults, 0.5 and ``inf``, halved the false tracks on dev (66 to 34 in
+        17,910 frames) for one encounter of 24 fewer, a Cessna seen against the cloud deck that
+        12 standard errors would keep at 52 false tracks (``bench/evaluation/dev-sweeps.md``);
+        1.0 and 5.0 leave the growth test as it was.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against
@@ -149,8 +149,8 @@ class TrackerParams:
     growth_min_hits: int = 40
     min_growth: float = 0.08
     growth_sigmas: float = 5.0
-    textured_growth_share: float = 1.0
-    textured_growth_sigmas: float = 5.0
+    textured_growth_share: float = 0.5
+    textured_growth_sigmas: float = math.inf
     clear_surroundings: float = 0.0
     max_pending_frames: int = 600
 

@@ -28,8 +28,9 @@ clouds behind it, but grows.  An isolated cloudlet on clear sky also holds its b
 persists like a distant aircraft: ``clear_surroundings`` 0 asks every track for that evidence
 (fewer false tracks, later confirmations: ``bench/evaluation/dev-sweeps.md``).  In front of
 texture (a track whose own background was textured in a share ``textured_growth_share`` of its
-probed detections) growth can be asked to be the stronger, ``textured_growth_sigmas``: there the
-ring contrast follows the cloud behind the object as much as the object.
+probed detections) growth must be the stronger, ``textured_growth_sigmas``, by default infinite:
+there the ring contrast follows the cloud behind the object as much as the object, so such a
+track is confirmed only by its motion against that background.
 """
 
 from __future__ import annotations
