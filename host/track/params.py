@@ -107,8 +107,9 @@ class TrackerParams:
         object as much as the object: a cloud's fragment that brightens as its cloud evolves
         grows like an approaching aircraft.  ``inf`` confirms no track in front of texture by
         its growth.  The defaults, 0.5 and ``inf``, halved the false tracks on dev (66 to 34 in
-        17,910 frames) for one encounter of 24 fewer, a Cessna seen against the cloud deck that
-        12 standard errors would keep at 52 false tracks (``bench/evaluation/dev-sweeps.md``);
+        17,910 frames) for one encounter of 24 fewer: a Cessna seen against a cloud deck, which
+        12 standard errors keep, at 52 false tracks (``bench/evaluation/dev-sweeps.md``); on
+        ``test`` and ``empty`` they cut them from 54 to 33 and 50 to 31 (``bench/RESULTS.md``).
         1.0 and 5.0 leave the growth test as it was.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
