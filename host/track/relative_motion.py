@@ -175,7 +175,7 @@ def background_rates(
     xy = np.array([(detections[index].x, detections[index].y) for index in probed], float)
     own = np.array([(m.dx, m.dy) for m in motions], float)
     camera = np.array([(m.camera_dx, m.camera_dy) for m in motions], float)
-    own_textured = np.array([m.texture >= params.background_texture for m in motions])
+    own_textured = np.array([textured(detections[index], params) for index in probed])
     own_rates = _rates(xy, own, rig, fps)
     known_xy, known = xy[own_textured], own_rates[own_textured]
     limit = params.background_radius**2
