@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from foveacl.detect.cmo import CmoDetector, CmoParams
-from foveacl.detect.fovea import FoveaDetector, FoveaParams
+from foveacl.detect.fovea import FoveaDetector, FoveaParams, merge_boxes
 from foveacl.detect.labelling import label_foveas
 from foveacl.frontend.rig import CameraRig
 from foveacl.parameters import DETECTORS, detector_defaults, load_params, split_params
@@ -194,6 +194,72 @@ def test_stacked_labelling_matches_one_call_a_fovea(seed: int) -> None:
     assert np.array_equal(fovea, [index for index, _s, _c in expected])
     assert np.array_equal(stats, np.array([s for _i, s, _c in expected]))
     assert np.array_equal(centroids, np.array([c for _i, _s, c in expected]))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_labelling_of_sparse_objects_matches_one_call_a_fovea(seed: int) -> None:
+    """Sparse objects, as the fovea program leaves them: runs of busy rows starting on even and
+    odd rows, one or many empty rows apart, at the foveas' top and bottom; stats, exact centroids
+    and OpenCV's label order (its 2 x 2 blocks) as one call a fovea gives them."""
+    rng = np.random.default_rng(seed)
+    objects = np.zeros((12, 128, 128), bool)
+    for fovea in range(12):
+        for _blob in range(int(rng.integers(0, 9))):
+            y, x = rng.integers(0, 128, 2)
+            h, w = rng.integers(1, 5, 2)
+            objects[fovea, y : y + h, x : x + w] = rng.random((h, w))[: 128 - y, : 128 - x] < 0.8
+    objects[1, 0, 5] = objects[1, 127, 9] = objects[1, 1, 40] = True  # the first and last rows
+    objects[2, 10, 3] = objects[2, 11, 4] = objects[2, 11, 0] = True  # 8-connected across blocks
+    objects[2, 13, 1] = objects[2, 12, 7] = True  # one empty row apart, odd and even starts
+    stats, centroids, fovea = label_foveas(objects.view(np.uint8) if seed == 2 else objects)
+    expected = []
+    for index, fovea_objects in enumerate(objects):
+        _n, _labels, one_stats, one_centroids = cv2.connectedComponentsWithStats(
+            fovea_objects.view(np.uint8), connectivity=8
+        )
+        expected += [(index, s, c) for s, c in zip(one_stats[1:], one_centroids[1:], strict=True)]
+    assert len(stats) == len(expected) > 20
+    assert np.array_equal(fovea, [index for index, _s, _c in expected])
+    assert np.array_equal(stats, np.array([s for _i, s, _c in expected]))
+    assert np.array_equal(centroids, np.array([c for _i, _s, c in expected]))
+
+
+def merged_one_by_one(boxes: list[list[float]], gap: float) -> list[list[float]]:
+    """The merge of foveacl.detect.fovea.merge_boxes by its definition: each box walks every
+    box merged so far, in order, and unites with each one less than ``gap`` apart."""
+    merged: list[list[float]] = []
+    for box in boxes:
+        kept = []
+        for other in merged:
+            apart = max(other[0] - box[2], box[0] - other[2], other[1] - box[3], box[1] - other[3])
+            if apart < gap:
+                strongest = box if abs(box[4]) >= abs(other[4]) else other
+                box = [
+                    min(box[0], other[0]), min(box[1], other[1]),
+                    max(box[2], other[2]), max(box[3], other[3]),
+                    strongest[4], max(box[5], other[5]),
+                ]  # fmt: skip
+            else:
+                kept.append(other)
+        merged = [*kept, box]
+    return merged
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_merging_boxes_follows_its_definition(seed: int) -> None:
+    """merge_boxes as its definition: clusters of boxes that merge (a grown box reaching later
+    ones), lone boxes, boxes exactly the gap apart."""
+    rng = np.random.default_rng(seed)
+    centres = rng.integers(0, 2000, (40, 2))
+    corners = [
+        np.concatenate([xy, xy + rng.integers(1, 6, 2)]).tolist()
+        for xy in (centres[rng.integers(0, 40, 400)] + rng.integers(-25, 25, (400, 2)))
+    ]
+    boxes = [[*c, float(rng.normal()), float(rng.random())] for c in corners]
+    boxes += [[3000, 0, 3004, 4, 1.0, 0.5], [3010, 0, 3012, 2, -2.0, 0.1]]  # 6 apart: gap 6
+    merged = merge_boxes(boxes, 6.0)
+    assert 40 < len(merged) < len(boxes)
+    assert merged == merged_one_by_one(boxes, 6.0)
 
 
 def test_stacked_labelling_of_no_objects_is_empty() -> None:

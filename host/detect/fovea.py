@@ -211,12 +211,11 @@ class FoveaDetector:
             & (np.abs(contrast) >= p.min_contrast)
             & (np.abs(contrast) >= p.min_snr * deviation)
         )
-        merged: list[list[float]] = []  # x0, y0, x1, y1, contrast, score
+        kept = []  # x0, y0, x1, y1, contrast, score
         for index in np.flatnonzero(keep):
             x0, y0, w, h = boxes[index]
             score = abs(contrast[index]) / (1.0 + deviation[index])
-            box = [x0, y0, x0 + w, y0 + h, contrast[index], score]
-            merged = _merge(merged, box, p.merge_gap)
+            kept.append([x0, y0, x0 + w, y0 + h, contrast[index], score])
         return [
             Detection(
                 float(x0 + x1) / 2,
@@ -226,29 +225,54 @@ class FoveaDetector:
                 float(c),
                 float(s),
             )
-            for x0, y0, x1, y1, c, s in merged
+            for x0, y0, x1, y1, c, s in merge_boxes(kept, p.merge_gap)
         ]
 
 
-def _merge(boxes: list[list[float]], box: list[float], gap: float) -> list[list[float]]:
-    """Add ``box`` to ``boxes``, uniting it with every box less than ``gap`` pixels away.
+def merge_boxes(boxes: list[list[float]], gap: float) -> list[list[float]]:
+    """The boxes ``[x0, y0, x1, y1, contrast, score]``, each united in turn with every box
+    merged so far that lies less than ``gap`` pixels away.
 
-    The same object seen by two overlapping foveas, and the fragments of one aircraft (fuselage
-    and wing tips far away), become one detection; it keeps the stronger contrast and score.
+    Box by box, the merged boxes are walked in order and each one near the new box joins it (the
+    union keeps the stronger contrast and score), so a box that has grown may reach the next: the
+    same object seen by two overlapping foveas, and the fragments of one aircraft (fuselage and
+    wing tips far away), become one detection.  The walk jumps from one near box to the next,
+    each found over every box at once in NumPy: a frame of hundreds of objects (a cloud deck's
+    edge) costs a few array operations a box, not a quadratic walk.
     """
-    kept = []
-    for other in boxes:
-        apart = max(other[0] - box[2], box[0] - other[2], other[1] - box[3], box[1] - other[3])
-        if apart < gap:
-            strongest = box if abs(box[4]) >= abs(other[4]) else other
-            box = [
-                min(box[0], other[0]), min(box[1], other[1]),
-                max(box[2], other[2]), max(box[3], other[3]),
-                strongest[4], max(box[5], other[5]),
-            ]  # fmt: skip
-        else:
-            kept.append(other)
-    return [*kept, box]
+    merged: list[list[float]] = []
+    corners = np.empty((len(boxes), 4))  # the merged boxes' x0, y0, x1, y1, in their order
+    for box in boxes:
+        joined, start = [], 0
+        while True:
+            rest = corners[start : len(merged)]
+            apart = np.maximum(
+                np.maximum(rest[:, 0] - box[2], box[0] - rest[:, 2]),
+                np.maximum(rest[:, 1] - box[3], box[1] - rest[:, 3]),
+            )
+            near = np.flatnonzero(apart < gap)
+            if not len(near):
+                break
+            start += int(near[0])
+            box = _unite(box, merged[start])
+            joined.append(start)
+            start += 1
+        if joined:
+            gone = set(joined)
+            merged = [other for index, other in enumerate(merged) if index not in gone]
+            corners[: len(merged)] = np.reshape([other[:4] for other in merged], (-1, 4))
+        corners[len(merged)] = box[:4]
+        merged.append(box)
+    return merged
+
+
+def _unite(box: list[float], other: list[float]) -> list[float]:
+    """The union of two boxes, with the stronger contrast (``box``'s on a tie) and score."""
+    strongest = box if abs(box[4]) >= abs(other[4]) else other
+    return [
+        min(box[0], other[0]), min(box[1], other[1]), max(box[2], other[2]),
+        max(box[3], other[3]), strongest[4], max(box[5], other[5]),
+    ]  # fmt: skip
 
 
 def detector_program(params: FoveaParams) -> list[Instruction]:

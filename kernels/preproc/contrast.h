@@ -46,9 +46,6 @@ inline uchar16 strip_bytes(__global const uchar *row, const int x0, const int wi
     return (v & ~beyond) | ((uchar16)(row[width - 1]) & beyond);
 }
 
-/* 16 bytes from any address (a load that may straddle strips) */
-typedef uchar16 __attribute__((aligned(1))) bytes16_unaligned_t;
-
 /*
  * The seven taps (dx = -3 .. 3) of the strip at X0 of a uint8 row, widened to ushort16.  INTERIOR:
  * the columns X0 - 3 .. X0 + 18 lie inside the frame, so each tap is one unaligned load (and its

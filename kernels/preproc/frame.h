@@ -26,6 +26,10 @@
 #define STRIP_LANES ((short16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
 #define STRIP_LANES_INT ((int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
 
+/* 16 bytes from any address (a load that may straddle strips): one load, where PoCL's vload16
+ * from local memory took 2.6x the time in the motion probe (dma/motion_probe.cl) */
+typedef uchar16 __attribute__((aligned(1))) bytes16_unaligned_t;
+
 /*
  * 16 pixels of a row from column X0 (a multiple of 16; may be -16 or beyond the frame), as short16,
  * with the replicate border applied at both ends of the real WIDTH.  Defined for uint8 frames.
