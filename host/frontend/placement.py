@@ -50,30 +50,52 @@ class Placement:
         return Placement(self.foveas[:count], self.scores[:count])
 
 
-def _window_sum(rows: list[list[int]], y: int, x: int) -> int:
-    """The sum of the 4 x 4-tile window at (y, x) of ``rows``; tiles past the edge count zero."""
-    return sum(sum(row[x : x + FOVEA_TILES]) for row in rows[y : y + FOVEA_TILES])
+def _window_sums(counts: np.ndarray, last_y: int, last_x: int) -> list[list[int]]:
+    """The sum of ``counts`` under each fovea position (top-left tile, 0 .. last_y and
+    0 .. last_x): a 4 x 4-tile window, tiles past the edge counting zero."""
+    f = FOVEA_TILES
+    padded = np.zeros((counts.shape[0] + f, counts.shape[1] + f), np.int64)
+    padded[1 : counts.shape[0] + 1, 1 : counts.shape[1] + 1] = counts
+    table = padded.cumsum(axis=0).cumsum(axis=1)  # table[y, x]: the sum above and left of (y, x)
+    y, x = last_y + 1, last_x + 1
+    sums = table[f : f + y, f : f + x] - table[:y, f : f + x] - table[f : f + y, :x] + table[:y, :x]
+    return sums.tolist()
 
 
 def _best_position(
-    uncovered: list[list[int]], ty: int, tx: int, last_y: int, last_x: int
+    windows: list[list[int]], ty: int, tx: int, last_y: int, last_x: int
 ) -> tuple[int, int]:
-    """Of the fovea positions (top-left tiles) that contain tile (ty, tx), the one that covers
-    the most uncovered candidate pixels; ties: the one whose centre is nearest the tile (in
-    half tiles, city-block), then the first from the top, then from the left."""
-    ys = range(min(max(ty - FOVEA_TILES + 1, 0), last_y), min(ty, last_y) + 1)
-    xs = range(min(max(tx - FOVEA_TILES + 1, 0), last_x), min(tx, last_x) + 1)
-    # the tiles any of those positions covers (tiles past the edge are absent: they count zero)
-    block = [row[xs[0] : xs[-1] + FOVEA_TILES] for row in uncovered[ys[0] : ys[-1] + FOVEA_TILES]]
-    best, best_key = (ys[0], xs[0]), None
-    for i, y in enumerate(ys):
-        columns = [sum(column) for column in zip(*block[i : i + FOVEA_TILES], strict=True)]
-        for j, x in enumerate(xs):
-            offset = abs(2 * (y - ty) + FOVEA_TILES - 1) + abs(2 * (x - tx) + FOVEA_TILES - 1)
-            key = (sum(columns[j : j + FOVEA_TILES]), -offset)
+    """Of the fovea positions (top-left tiles) that contain tile (ty, tx), the one whose window
+    sum in ``windows`` (the uncovered candidate pixels it covers) is largest; ties: the one whose
+    centre is nearest the tile (in half tiles, city-block), then the first from the top, then
+    from the left."""
+    best, best_key = (0, 0), None
+    for y in range(min(max(ty - FOVEA_TILES + 1, 0), last_y), min(ty, last_y) + 1):
+        row, dy = windows[y], abs(2 * (y - ty) + FOVEA_TILES - 1)
+        for x in range(min(max(tx - FOVEA_TILES + 1, 0), last_x), min(tx, last_x) + 1):
+            key = (row[x], -dy - abs(2 * (x - tx) + FOVEA_TILES - 1))
             if best_key is None or key > best_key:
                 best, best_key = (y, x), key
     return best
+
+
+def _cover(
+    uncovered: list[list[int]], windows: list[list[int]], y0: int, x0: int, last: tuple[int, int]
+) -> None:
+    """Mark the fovea at (y0, x0) covered: its tiles' counts leave ``uncovered`` and every
+    window sum of ``windows`` that held them."""
+    last_y, last_x = last
+    for ty in range(y0, min(y0 + FOVEA_TILES, len(uncovered))):
+        row = uncovered[ty]
+        for tx in range(x0, min(x0 + FOVEA_TILES, len(row))):
+            count = row[tx]
+            if not count:
+                continue
+            row[tx] = 0
+            for y in range(max(ty - FOVEA_TILES + 1, 0), min(ty, last_y) + 1):
+                window_row = windows[y]
+                for x in range(max(tx - FOVEA_TILES + 1, 0), min(tx, last_x) + 1):
+                    window_row[x] -= count
 
 
 def place_foveas(
@@ -82,7 +104,9 @@ def place_foveas(
     """Cover every candidate tile of ``tile_counts`` with foveas (see the module docstring).
 
     The cover works on Python lists: a frame places a few dozen foveas, each weighing at most
-    16 positions of 16 tiles, where NumPy's cost per call would outweigh the arithmetic.
+    16 positions, where NumPy's cost per call would outweigh the arithmetic.  The window sums of
+    every position are made once (a summed-area table) and kept as tiles are covered: a covered
+    candidate tile leaves the 16 windows that hold it.
 
     Parameters
     ----------
@@ -100,21 +124,22 @@ def place_foveas(
         raise InputValueError(f"min_count: expected at least 1, got {min_count}")
     counts = np.where(tile_counts >= min_count, tile_counts, 0).astype(np.int64)
     tiles_y, tiles_x = counts.shape
-    last_y, last_x = max(tiles_y - FOVEA_TILES, 0), max(tiles_x - FOVEA_TILES, 0)
+    last = last_y, last_x = max(tiles_y - FOVEA_TILES, 0), max(tiles_x - FOVEA_TILES, 0)
     seeds = np.argwhere(counts > 0)
     order = np.lexsort((seeds[:, 1], seeds[:, 0], -counts[seeds[:, 0], seeds[:, 1]]))
-    candidates, uncovered = counts.tolist(), counts.tolist()
+    uncovered = counts.tolist()
+    scores_of = _window_sums(counts, last_y, last_x)  # the candidate pixels under each position
+    windows = [list(row) for row in scores_of]  # the uncovered ones
     foveas, scores = [], []
     for ty, tx in seeds[order].tolist():
         if limit is not None and len(foveas) >= limit:
             break
         if not uncovered[ty][tx]:
             continue
-        y0, x0 = _best_position(uncovered, ty, tx, last_y, last_x)
-        for row in uncovered[y0 : y0 + FOVEA_TILES]:
-            row[x0 : x0 + FOVEA_TILES] = [0] * len(row[x0 : x0 + FOVEA_TILES])
+        y0, x0 = _best_position(windows, ty, tx, last_y, last_x)
+        _cover(uncovered, windows, y0, x0, last)
         foveas.append((x0 * TILE, y0 * TILE, FOVEA_TILES * TILE, FOVEA_TILES * TILE))
-        scores.append(_window_sum(candidates, y0, x0))
+        scores.append(scores_of[y0][x0])
     if not foveas:
         return Placement(np.zeros((0, 4), np.int64), np.zeros(0, np.int64))
     ranked = np.argsort(-np.asarray(scores), kind="stable")

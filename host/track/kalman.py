@@ -29,6 +29,7 @@ class KalmanFilter:
     """
 
     _H = np.eye(2, 4)
+    _I = np.eye(4)
 
     def __init__(
         self,
@@ -61,7 +62,7 @@ class KalmanFilter:
         innovation = np.asarray(position, float) - self.state[:2]
         gain = np.linalg.solve(self.innovation_covariance(), self.covariance[:2, :]).T
         self.state = self.state + gain @ innovation
-        joseph = np.eye(4) - gain @ self._H  # Joseph form: stays symmetric and positive
+        joseph = self._I - gain @ self._H  # Joseph form: stays symmetric and positive
         self.covariance = (
             joseph @ self.covariance @ joseph.T + gain @ self.measurement_covariance @ gain.T
         )
