@@ -214,12 +214,7 @@ def render_pipeline(path: Path) -> list[str]:
     ]
     if "foveacl" in runs:
         seconds, info = runs["foveacl"]
-        stages = info["stage_seconds_per_frame"]
-        total = sum(stages.values())
-        lines += ["", "Where foveacl's time goes (last round, ms a frame):", "",
-                  "| stage | ms/frame | share |", "|---|---:|---:|"]  # fmt: skip
-        for stage, stage_seconds in stages.items():
-            lines.append(f"| {stage} | {stage_seconds * 1e3:,.2f} | {stage_seconds / total:.0%} |")
+        lines += _stage_table(info["stage_seconds_per_frame"])
         fps = 1 / seconds
         lines += [
             "",
@@ -232,6 +227,52 @@ def render_pipeline(path: Path) -> list[str]:
         ]
         if "cmo" in runs:
             lines.append(f"- {runs['cmo'][0] / seconds:.2f}x the CMO baseline's frame rate")
+    return lines
+
+
+def _stage_table(stages: dict[str, float]) -> list[str]:
+    """Where foveacl's time goes, from a pipeline benchmark's seconds a frame per stage."""
+    total = sum(stages.values())
+    lines = ["", "Where foveacl's time goes (last round, ms a frame):", "",
+             "| stage | ms/frame | share |", "|---|---:|---:|"]  # fmt: skip
+    for stage, stage_seconds in stages.items():
+        lines.append(f"| {stage} | {stage_seconds * 1e3:,.2f} | {stage_seconds / total:.0%} |")
+    return lines
+
+
+def render_clutter_pipeline(path: Path) -> list[str]:
+    """The detector among cloud edges: frames per second of the whole pipeline on camera frames
+    that give tens of objects a frame, and where the time goes."""
+    runs = {}
+    for entry in json.loads(path.read_text())["benchmarks"]:
+        info = entry["extra_info"]
+        if info["kind"] == "pipeline-clutter":
+            runs[info["detector"]] = (entry["stats"]["min"] / info["frames"], info)
+    if not runs:
+        return []
+    lines = [
+        "",
+        "## Detector pipeline among cloud edges: 960 x 1280 camera frames, end to end",
+        "",
+        "The shipped detector and tracker (default parameters) on the first 40 frames of a dev "
+        "encounter rendered with the physics (fractal cumulus, terrain, sensor noise; the intruder "
+        "still kilometres away): the cloud edges leave tens of objects a frame to probe, merge "
+        "and track. Frames in memory, best of 3 rounds.",
+        "",
+        "| detector | objects a frame | ms/frame | frames/s | vs the paper's 20 frames/s |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for name, (seconds, info) in sorted(runs.items()):
+        fps = 1 / seconds
+        lines.append(
+            f"| {name} | {info['detections_per_frame']:,.0f} | {seconds * 1e3:,.1f} | "
+            f"{fps:,.1f} | {fps / PAPER_FPS:.2f}x |"
+        )
+    if "foveacl" in runs:
+        seconds, info = runs["foveacl"]
+        lines += _stage_table(info["stage_seconds_per_frame"])
+        if "cmo" in runs:
+            lines += ["", f"- {runs['cmo'][0] / seconds:.2f}x the CMO baseline's frame rate"]
     return lines
 
 
@@ -562,6 +603,7 @@ def main(argv: list[str]) -> int:
         + render_api(results)
         + render_preprocessor(results)
         + render_pipeline(results)
+        + render_clutter_pipeline(results)
         + render_devices(results)
         + render_soak(results)
     )

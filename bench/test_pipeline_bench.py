@@ -1,9 +1,12 @@
-"""The whole detector per 4650 x 1280 mosaic frame, beside the CMO baseline in OpenCV, in one run.
+"""The whole detector per 4650 x 1280 mosaic frame, and per camera frame among cloud edges,
+beside the CMO baseline in OpenCV, in one run.
 
-The frames: the paper's 5-camera rig, a head-on intruder at 2500 m in the centre camera against
-cumulus, the other cameras broken cloud, clear sky, overcast and cumulus (different seeds), each
-simulated and stitched with :meth:`foveacl.frontend.rig.CameraRig.build_mosaic`.  Each round runs a
-fresh pipeline over the sequence (decoding excluded: the frames are in memory), so the global
+The mosaic frames: the paper's 5-camera rig, a head-on intruder at 2500 m in the centre camera
+against cumulus, the other cameras broken cloud, clear sky, overcast and cumulus (different seeds),
+each simulated and stitched with :meth:`foveacl.frontend.rig.CameraRig.build_mosaic`.  The clutter
+frames: the first frames of a dev encounter rendered with the physics (fractal cumulus, terrain,
+sensor noise), whose cloud edges leave tens of objects a frame.  Each round runs a fresh pipeline
+over the sequence (decoding excluded: the frames are in memory), so the global
 adaptation starts from its default as it would in flight.  ``bench/report.py`` turns the times into
 frames per second beside the paper's 20 frames per second (120 MB/s of mosaic) and the FPGA budget
 model.
@@ -13,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -22,6 +26,7 @@ import pytest
 from foveacl.frontend.rig import PAPER_RIG
 from foveacl.pipeline import Pipeline
 from foveacl.sim.geometry import Encounter
+from foveacl.sim.protocol import encounter_suite
 from foveacl.sim.sequence import Scenario, render
 from validation.quick_confirm import M_OF_N
 
@@ -64,6 +69,53 @@ def test_detector_pipeline_on_the_mosaic(benchmark, device, detector):
     benchmark.extra_info.update(kind="pipeline", detector=detector, frames=len(frames))
     confirmed = benchmark.pedantic(run, setup=fresh, rounds=ROUNDS, warmup_rounds=1)
     assert confirmed > 0, "the intruder was never confirmed: a benchmark of nothing"
+    stages = pipelines[-1].stage_seconds
+    benchmark.extra_info["stage_seconds_per_frame"] = {
+        stage: seconds / len(frames) for stage, seconds in stages.items()
+    }
+
+
+CLUTTER_FRAMES = 40
+CLUTTER_SCENARIO = 1
+"""The dev suite's encounter 1 (a glider crossing in front of cumulus at 20 km visibility, the
+physics on): its first frames, the intruder still kilometres away, the clutter of the cloud edges
+in every frame."""
+
+
+@functools.cache
+def clutter_sequence() -> tuple[np.ndarray, ...]:
+    """CLUTTER_FRAMES frames of one camera (960 x 1280) among cloud edges."""
+    scenario = replace(encounter_suite("dev")[CLUTTER_SCENARIO], frames=CLUTTER_FRAMES)
+    with tempfile.TemporaryDirectory() as folder:
+        render(scenario, Path(folder))
+        return tuple(
+            cv2.imread(str(p), cv2.IMREAD_GRAYSCALE) for p in sorted(Path(folder).glob("img/*"))
+        )
+
+
+@pytest.mark.parametrize("detector", ["foveacl", "cmo"])
+def test_detector_pipeline_among_cloud_edges(benchmark, device, detector):
+    """The shipped detector and tracker (default parameters) on frames whose cloud edges give
+    tens of objects a frame to probe, merge and track: where the host's share of the work is."""
+    frames = clutter_sequence()
+    height, width = frames[0].shape
+    pipelines = []
+
+    def fresh():
+        pipelines.append(Pipeline(width, height, detector=detector))
+        return (pipelines[-1],), {}
+
+    def run(pipeline: Pipeline) -> int:
+        return sum(
+            len(pipeline.process(number, frame).detections)
+            for number, frame in enumerate(frames, start=1)
+        )
+
+    benchmark.group = "detector pipeline among cloud edges"
+    benchmark.extra_info.update(kind="pipeline-clutter", detector=detector, frames=len(frames))
+    detections = benchmark.pedantic(run, setup=fresh, rounds=ROUNDS, warmup_rounds=1)
+    assert detections >= 10 * len(frames), "too few objects: a benchmark of an empty sky"
+    benchmark.extra_info["detections_per_frame"] = detections / len(frames)
     stages = pipelines[-1].stage_seconds
     benchmark.extra_info["stage_seconds_per_frame"] = {
         stage: seconds / len(frames) for stage, seconds in stages.items()
