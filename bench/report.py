@@ -175,11 +175,7 @@ DETECTOR_FPS = 80.0
 
 def render_pipeline(path: Path) -> list[str]:
     """The detector section: frames per second of the whole pipeline, and where the time goes."""
-    runs = {}
-    for entry in json.loads(path.read_text())["benchmarks"]:
-        info = entry["extra_info"]
-        if info["kind"] == "pipeline":
-            runs[info["detector"]] = (entry["stats"]["min"] / info["frames"], info)
+    runs = _pipeline_runs(path, "pipeline")
     if not runs:
         return []
     program = load_program("detect")
@@ -230,6 +226,17 @@ def render_pipeline(path: Path) -> list[str]:
     return lines
 
 
+def _pipeline_runs(path: Path, kind: str) -> dict[str, tuple[float, dict]]:
+    """Per detector, the best seconds a frame of the pipeline benchmarks of ``kind``, and their
+    extra info."""
+    runs = {}
+    for entry in json.loads(path.read_text())["benchmarks"]:
+        info = entry["extra_info"]
+        if info["kind"] == kind:
+            runs[info["detector"]] = (entry["stats"]["min"] / info["frames"], info)
+    return runs
+
+
 def _stage_table(stages: dict[str, float]) -> list[str]:
     """Where foveacl's time goes, from a pipeline benchmark's seconds a frame per stage."""
     total = sum(stages.values())
@@ -243,11 +250,7 @@ def _stage_table(stages: dict[str, float]) -> list[str]:
 def render_clutter_pipeline(path: Path) -> list[str]:
     """The detector among cloud edges: frames per second of the whole pipeline on camera frames
     that give tens of objects a frame, and where the time goes."""
-    runs = {}
-    for entry in json.loads(path.read_text())["benchmarks"]:
-        info = entry["extra_info"]
-        if info["kind"] == "pipeline-clutter":
-            runs[info["detector"]] = (entry["stats"]["min"] / info["frames"], info)
+    runs = _pipeline_runs(path, "pipeline-clutter")
     if not runs:
         return []
     lines = [

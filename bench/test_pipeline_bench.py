@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import tempfile
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
@@ -49,30 +50,44 @@ def mosaic_sequence() -> tuple[np.ndarray, ...]:
     return tuple(PAPER_RIG.build_mosaic(list(frames)) for frames in zip(*cameras, strict=True))
 
 
-@pytest.mark.parametrize("detector", ["foveacl", "cmo"])
-def test_detector_pipeline_on_the_mosaic(benchmark, device, detector):
-    frames = mosaic_sequence()
-    height, width = frames[0].shape
+def bench_pipeline(
+    benchmark, frames: tuple[np.ndarray, ...], make: Callable[[], Pipeline], count: str
+) -> int:
+    """Time ``make()``'s pipeline over ``frames``, a fresh one a round; return the sum over the
+    frames of ``count`` (``tracks`` or ``detections``) in the last round, whose seconds per stage
+    go into the benchmark's ``stage_seconds_per_frame``."""
     pipelines = []
 
     def fresh():
-        pipelines.append(Pipeline(width, height, detector=detector, params=M_OF_N, rig=PAPER_RIG))
+        pipelines.append(make())
         return (pipelines[-1],), {}
 
     def run(pipeline: Pipeline) -> int:
         return sum(
-            len(pipeline.process(number, frame).tracks)
+            len(getattr(pipeline.process(number, frame), count))
             for number, frame in enumerate(frames, start=1)
         )
 
+    total = benchmark.pedantic(run, setup=fresh, rounds=ROUNDS, warmup_rounds=1)
+    benchmark.extra_info["stage_seconds_per_frame"] = {
+        stage: seconds / len(frames) for stage, seconds in pipelines[-1].stage_seconds.items()
+    }
+    return total
+
+
+@pytest.mark.parametrize("detector", ["foveacl", "cmo"])
+def test_detector_pipeline_on_the_mosaic(benchmark, device, detector):
+    frames = mosaic_sequence()
+    height, width = frames[0].shape
     benchmark.group = "detector pipeline 4650x1280"
     benchmark.extra_info.update(kind="pipeline", detector=detector, frames=len(frames))
-    confirmed = benchmark.pedantic(run, setup=fresh, rounds=ROUNDS, warmup_rounds=1)
+    confirmed = bench_pipeline(
+        benchmark,
+        frames,
+        lambda: Pipeline(width, height, detector=detector, params=M_OF_N, rig=PAPER_RIG),
+        "tracks",
+    )
     assert confirmed > 0, "the intruder was never confirmed: a benchmark of nothing"
-    stages = pipelines[-1].stage_seconds
-    benchmark.extra_info["stage_seconds_per_frame"] = {
-        stage: seconds / len(frames) for stage, seconds in stages.items()
-    }
 
 
 CLUTTER_FRAMES = 40
@@ -99,24 +114,10 @@ def test_detector_pipeline_among_cloud_edges(benchmark, device, detector):
     tens of objects a frame to probe, merge and track: where the host's share of the work is."""
     frames = clutter_sequence()
     height, width = frames[0].shape
-    pipelines = []
-
-    def fresh():
-        pipelines.append(Pipeline(width, height, detector=detector))
-        return (pipelines[-1],), {}
-
-    def run(pipeline: Pipeline) -> int:
-        return sum(
-            len(pipeline.process(number, frame).detections)
-            for number, frame in enumerate(frames, start=1)
-        )
-
     benchmark.group = "detector pipeline among cloud edges"
     benchmark.extra_info.update(kind="pipeline-clutter", detector=detector, frames=len(frames))
-    detections = benchmark.pedantic(run, setup=fresh, rounds=ROUNDS, warmup_rounds=1)
+    detections = bench_pipeline(
+        benchmark, frames, lambda: Pipeline(width, height, detector=detector), "detections"
+    )
     assert detections >= 10 * len(frames), "too few objects: a benchmark of an empty sky"
     benchmark.extra_info["detections_per_frame"] = detections / len(frames)
-    stages = pipelines[-1].stage_seconds
-    benchmark.extra_info["stage_seconds_per_frame"] = {
-        stage: seconds / len(frames) for stage, seconds in stages.items()
-    }

@@ -175,6 +175,25 @@ def test_a_program_must_end_on_a_binary_slot(tmp_path):
         FoveaDetector(*SIZE, FoveaParams(program=str(program)))
 
 
+def assert_labelled_as_one_call_a_fovea(
+    objects: np.ndarray, labelled: tuple[np.ndarray, np.ndarray, np.ndarray], at_least: int
+) -> None:
+    """``labelled`` (label_foveas's stats, centroids and foveas) is what one call of
+    cv2.connectedComponentsWithStats a fovea gives, in its order, and holds over ``at_least``
+    objects."""
+    stats, centroids, fovea = labelled
+    expected = []
+    for index, fovea_objects in enumerate(objects):
+        _n, _labels, one_stats, one_centroids = cv2.connectedComponentsWithStats(
+            fovea_objects.view(np.uint8), connectivity=8
+        )
+        expected += [(index, s, c) for s, c in zip(one_stats[1:], one_centroids[1:], strict=True)]
+    assert len(stats) == len(expected) > at_least
+    assert np.array_equal(fovea, [index for index, _s, _c in expected])
+    assert np.array_equal(stats, np.array([s for _i, s, _c in expected]))
+    assert np.array_equal(centroids, np.array([c for _i, _s, c in expected]))
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_stacked_labelling_matches_one_call_a_fovea(seed: int) -> None:
     """label_foveas gives every fovea's objects as cv2 does fovea by fovea: stats, exact
@@ -183,17 +202,7 @@ def test_stacked_labelling_matches_one_call_a_fovea(seed: int) -> None:
     objects = rng.random((9, 128, 128)) < 0.08
     objects[3] = False  # a fovea without objects
     objects[5, :, 0] = objects[5, 0, :] = objects[5, -1, :] = True  # border-long objects
-    stats, centroids, fovea = label_foveas(objects)
-    expected = []
-    for index, fovea_objects in enumerate(objects):
-        _n, _labels, one_stats, one_centroids = cv2.connectedComponentsWithStats(
-            fovea_objects.view(np.uint8), connectivity=8
-        )
-        expected += [(index, s, c) for s, c in zip(one_stats[1:], one_centroids[1:], strict=True)]
-    assert len(stats) == len(expected) > 1000
-    assert np.array_equal(fovea, [index for index, _s, _c in expected])
-    assert np.array_equal(stats, np.array([s for _i, s, _c in expected]))
-    assert np.array_equal(centroids, np.array([c for _i, _s, c in expected]))
+    assert_labelled_as_one_call_a_fovea(objects, label_foveas(objects), at_least=1000)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -211,17 +220,8 @@ def test_labelling_of_sparse_objects_matches_one_call_a_fovea(seed: int) -> None
     objects[1, 0, 5] = objects[1, 127, 9] = objects[1, 1, 40] = True  # the first and last rows
     objects[2, 10, 3] = objects[2, 11, 4] = objects[2, 11, 0] = True  # 8-connected across blocks
     objects[2, 13, 1] = objects[2, 12, 7] = True  # one empty row apart, odd and even starts
-    stats, centroids, fovea = label_foveas(objects.view(np.uint8) if seed == 2 else objects)
-    expected = []
-    for index, fovea_objects in enumerate(objects):
-        _n, _labels, one_stats, one_centroids = cv2.connectedComponentsWithStats(
-            fovea_objects.view(np.uint8), connectivity=8
-        )
-        expected += [(index, s, c) for s, c in zip(one_stats[1:], one_centroids[1:], strict=True)]
-    assert len(stats) == len(expected) > 20
-    assert np.array_equal(fovea, [index for index, _s, _c in expected])
-    assert np.array_equal(stats, np.array([s for _i, s, _c in expected]))
-    assert np.array_equal(centroids, np.array([c for _i, _s, c in expected]))
+    labelled = label_foveas(objects.view(np.uint8) if seed == 2 else objects)
+    assert_labelled_as_one_call_a_fovea(objects, labelled, at_least=20)
 
 
 def merged_one_by_one(boxes: list[list[float]], gap: float) -> list[list[float]]:
