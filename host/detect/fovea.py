@@ -241,27 +241,33 @@ def merge_boxes(boxes: list[list[float]], gap: float) -> list[list[float]]:
     edge) costs a few array operations a box, not a quadratic walk.
     """
     merged: list[list[float]] = []
-    corners = np.empty((len(boxes), 4))  # the merged boxes' x0, y0, x1, y1, in their order
-    for box in boxes:
+    low = np.empty((len(boxes), 2))  # the merged boxes' x0, y0, in their order
+    high = np.empty((len(boxes), 2))  # and their x1, y1
+    corners = np.array([box[:4] for box in boxes], float).reshape(-1, 4)
+    for box, box_corners in zip(boxes, corners, strict=True):
         joined, start = [], 0
+        box_low, box_high = box_corners[:2], box_corners[2:]
         while True:
-            rest = corners[start : len(merged)]
-            apart = np.maximum(
-                np.maximum(rest[:, 0] - box[2], box[0] - rest[:, 2]),
-                np.maximum(rest[:, 1] - box[3], box[1] - rest[:, 3]),
-            )
-            near = np.flatnonzero(apart < gap)
-            if not len(near):
+            count = len(merged)
+            # the gap to each merged box from `start` on: the largest of the four side gaps
+            apart = np.maximum(low[start:count] - box_high, box_low - high[start:count])
+            near = apart.max(axis=1, initial=-np.inf) < gap
+            if not near.any():
                 break
-            start += int(near[0])
+            start += int(near.argmax())
             box = _unite(box, merged[start])
+            box_low, box_high = np.array(box[0:2], float), np.array(box[2:4], float)
             joined.append(start)
             start += 1
         if joined:
-            gone = set(joined)
-            merged = [other for index, other in enumerate(merged) if index not in gone]
-            corners[: len(merged)] = np.reshape([other[:4] for other in merged], (-1, 4))
-        corners[len(merged)] = box[:4]
+            kept = np.ones(len(merged), bool)
+            kept[joined] = False
+            merged = [other for other, keep in zip(merged, kept, strict=True) if keep]
+            low[: len(merged)], high[: len(merged)] = (
+                low[: len(kept)][kept],
+                high[: len(kept)][kept],
+            )
+        low[len(merged)], high[len(merged)] = box[0:2], box[2:4]
         merged.append(box)
     return merged
 

@@ -109,7 +109,6 @@ FCL_FOVEA_KERNEL void dma_motion_probe(__global const uchar *restrict now,
     uint pixels = 0u;
     FCL_PIPELINE
     for (int v = 0; v < MOTION_PATCH; ++v) {
-        FCL_UNROLL
         for (int s = 0; s < 2; ++s) {
             const int16 kept = motion_kept(s * STRIP, v, excluded);
             const uchar16 lanes = as_uchar16(FCL_CONVERT(kept, char16));
