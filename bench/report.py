@@ -190,7 +190,7 @@ def render_pipeline(path: Path) -> list[str]:
         "Preprocessing, fovea DMA, the fused `detect` program (up to 45 foveas), labelling, the "
         "cloud-edge probe and the tracker, per frame, frames in memory (decoding excluded); the "
         "CMO baseline does its whole filter in OpenCV on the same frames and shares the tracker. "
-        "Best of 3 rounds of 12 frames.",
+        "Best of 5 rounds of 12 frames.",
         "",
         "| detector | ms/frame | frames/s | vs the paper's 20 frames/s | MB/s of mosaic |",
         "|---|---:|---:|---:|---:|",
@@ -260,7 +260,7 @@ def render_clutter_pipeline(path: Path) -> list[str]:
         "The shipped detector and tracker (default parameters) on the first 40 frames of a dev "
         "encounter rendered with the physics (fractal cumulus, terrain, sensor noise; the intruder "
         "still kilometres away): the cloud edges leave tens of objects a frame to probe, merge "
-        "and track. Frames in memory, best of 3 rounds.",
+        "and track. Frames in memory, best of 5 rounds.",
         "",
         "| detector | objects a frame | ms/frame | frames/s | vs the paper's 20 frames/s |",
         "|---|---:|---:|---:|---:|",

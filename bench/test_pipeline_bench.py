@@ -32,7 +32,9 @@ from foveacl.sim.sequence import Scenario, render
 from validation.quick_confirm import M_OF_N
 
 FRAMES = 12
-ROUNDS = 3
+ROUNDS = 5
+"""Rounds a pipeline benchmark takes the best of: on a shared 2-core VM a whole stretch of a run
+may be 1.5x slower (every stage alike), and 3 rounds of 12 frames can all fall in it."""
 SKIES = ("broken", "clear", "cumulus", "overcast", "cumulus")
 
 
