@@ -10,8 +10,8 @@ Why: the fovea program leaves a few thousand object pixels in 24 to 36 foveas of
 each, on about four rows in ten.  OpenCV's labelling with statistics updates the background's
 statistics at every pixel, about 8 ns a pixel (130 us a fovea); labels alone cost a fifth of
 that.  On the 12 mosaic frames of ``bench/test_pipeline_bench.py`` (one run, 2 cores), the
-labelling stage took 3.3 ms a frame with every busy fovea stacked whole and labelled with
-statistics, 1.2 ms so.
+labelling stage took 3.3 ms a frame when every busy fovea was stacked whole and labelled with
+statistics, and 1.2 ms as it is now.
 """
 
 from __future__ import annotations
