@@ -253,14 +253,15 @@ def render_clutter_pipeline(path: Path) -> list[str]:
     runs = _pipeline_runs(path, "pipeline-clutter")
     if not runs:
         return []
+    frames = next(iter(runs.values()))[1]["frames"]
     lines = [
         "",
         "## Detector pipeline among cloud edges: 960 x 1280 camera frames, end to end",
         "",
-        "The shipped detector and tracker (default parameters) on the first 40 frames of a dev "
-        "encounter rendered with the physics (fractal cumulus, terrain, sensor noise; the intruder "
-        "still kilometres away): the cloud edges leave tens of objects a frame to probe, merge "
-        "and track. Frames in memory, best of 5 rounds.",
+        f"The shipped detector and tracker (default parameters) on the first {frames} frames of a "
+        "dev encounter rendered with the physics (fractal cumulus, terrain, sensor noise; the "
+        "intruder still kilometres away): the cloud edges leave tens of objects a frame to probe, "
+        "merge and track. Frames in memory, best of 5 rounds.",
         "",
         "| detector | objects a frame | ms/frame | frames/s | vs the paper's 20 frames/s |",
         "|---|---:|---:|---:|---:|",

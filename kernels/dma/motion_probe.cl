@@ -39,8 +39,10 @@
 #define MOTION_SHIFTS (MOTION_SIDE * MOTION_SIDE)
 #define MOTION_PATCH (2 * MOTION_R + 1)              /* the square's side */
 #define MOTION_WINDOW (MOTION_PATCH + 2 * MOTION_S)  /* the earlier frame's square's side */
-#define MOTION_PATCH_PITCH (2 * STRIP)               /* a patch row: two strips */
-#define MOTION_WINDOW_PITCH (MOTION_PATCH_PITCH + STRIP) /* and the search's reach past them */
+#define MOTION_PATCH_STRIPS 2 /* a patch row: two strips (motion_sad and the fill read two) */
+#define MOTION_WINDOW_STRIPS (MOTION_PATCH_STRIPS + 1) /* and the search's reach past them */
+#define MOTION_PATCH_PITCH (MOTION_PATCH_STRIPS * STRIP)
+#define MOTION_WINDOW_PITCH (MOTION_WINDOW_STRIPS * STRIP)
 
 #if MOTION_PATCH > MOTION_PATCH_PITCH || 2 * MOTION_S > STRIP
 #error "the motion probe's square or search does not fit its line buffers"
@@ -99,9 +101,9 @@ FCL_FOVEA_KERNEL void dma_motion_probe(__global const uchar *restrict now,
                                        __global float4 *restrict out, const int width,
                                        const int height, const int pitch, const int prior_x,
                                        const int prior_y) {
-    __local uchar16 patch[MOTION_PATCH * 2];  /* this frame's square, two strips a row */
-    __local uchar16 mask[MOTION_PATCH * 2];   /* 0xFF: a background pixel */
-    __local uchar16 window[MOTION_WINDOW * 3]; /* the earlier frame's square, three strips a row */
+    __local uchar16 patch[MOTION_PATCH * MOTION_PATCH_STRIPS];    /* this frame's square */
+    __local uchar16 mask[MOTION_PATCH * MOTION_PATCH_STRIPS];     /* 0xFF: a background pixel */
+    __local uchar16 window[MOTION_WINDOW * MOTION_WINDOW_STRIPS]; /* the earlier frame's square */
     __local uint sads[MOTION_SHIFTS];         /* the SAD of every shift, indexed by the shift */
     const float4 probe = probes[get_group_id(0)];
     const int cx = (int)floor(probe.x + 0.5f), cy = (int)floor(probe.y + 0.5f);
@@ -109,13 +111,13 @@ FCL_FOVEA_KERNEL void dma_motion_probe(__global const uchar *restrict now,
     uint pixels = 0u;
     FCL_PIPELINE
     for (int v = 0; v < MOTION_PATCH; ++v) {
-        for (int s = 0; s < 2; ++s) {
+        for (int s = 0; s < MOTION_PATCH_STRIPS; ++s) {
             const int16 kept = motion_kept(s * STRIP, v, excluded);
             const uchar16 lanes = as_uchar16(FCL_CONVERT(kept, char16));
             const uchar16 pixel =
                 motion_strip(now, width, height, pitch, cx - MOTION_R + s * STRIP, cy - MOTION_R + v);
-            patch[2 * v + s] = pixel & lanes;
-            mask[2 * v + s] = lanes;
+            patch[MOTION_PATCH_STRIPS * v + s] = pixel & lanes;
+            mask[MOTION_PATCH_STRIPS * v + s] = lanes;
             pixels += FCL_POPCOUNT(fcl_lanes_to_bits(kept));
         }
     }
@@ -124,9 +126,10 @@ FCL_FOVEA_KERNEL void dma_motion_probe(__global const uchar *restrict now,
     const int wx = cx - prior_x - MOTION_R - MOTION_S, wy = cy - prior_y - MOTION_R - MOTION_S;
     FCL_PIPELINE
     for (int j = 0; j < MOTION_WINDOW; ++j) {
-        window[3 * j] = motion_strip(before, width, height, pitch, wx, wy + j);
-        window[3 * j + 1] = motion_strip(before, width, height, pitch, wx + STRIP, wy + j);
-        window[3 * j + 2] = (uchar16)(0); /* read by the widest shifts, always masked out */
+        __local uchar16 *row = window + MOTION_WINDOW_STRIPS * j;
+        row[0] = motion_strip(before, width, height, pitch, wx, wy + j);
+        row[1] = motion_strip(before, width, height, pitch, wx + STRIP, wy + j);
+        row[2] = (uchar16)(0); /* read by the widest shifts, always masked out */
     }
     __local const uchar *patch_bytes = (__local const uchar *)patch;
     __local const uchar *mask_bytes = (__local const uchar *)mask;
