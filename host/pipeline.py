@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,6 +27,7 @@ from foveacl.detect.cmo import CmoDetector
 from foveacl.detect.detection import Detection
 from foveacl.detect.fovea import FoveaDetector, detector_program
 from foveacl.detect.params import FoveaParams
+from foveacl.detect.stages import StageRecord
 from foveacl.errors import InputValueError
 from foveacl.frontend.rig import CameraRig
 from foveacl.io.frames import FrameSource, Skip, open_frames
@@ -298,3 +299,32 @@ def run_on_sequence(
     """
     result = detect_sequence(images, detector=detector, params=params, device=device, fps=fps)
     return result.rows, len(result.skipped), result.seconds
+
+
+def stage_records(
+    images: str | Path | FrameSource,
+    *,
+    params: Mapping[str, object] | None = None,
+    device: str | None = None,
+    fps: float | None = None,
+    rig: CameraRig | None = None,
+) -> Iterator[tuple[int, StageRecord, list[TrackReport]]]:
+    """Run foveacl's pipeline over a sequence, yielding per frame what each stage of its detector
+    kept: the frame's number, its :class:`~foveacl.detect.stages.StageRecord` and the confirmed
+    tracks' reports (what :func:`foveacl.evaluation.funnel.funnel` takes).
+
+    Parameters and errors are those of :func:`detect_sequence` with the ``foveacl`` detector;
+    frames the source skips (counted in its ``skipped``) yield nothing.
+    """
+    source = images if isinstance(images, FrameSource) else open_frames(images, fps)
+    check_detector("foveacl", params, device)
+    pipeline: Pipeline | None = None
+    for number, image in source:
+        if pipeline is None:
+            height, width = image.shape
+            pipeline = Pipeline(
+                width, height, params=params, device=device, rig=rig, fps=source.fps
+            )
+            pipeline.detector.record_stages = True
+        result = pipeline.process(number, image)
+        yield number, pipeline.detector.last_stages, result.tracks

@@ -8,11 +8,11 @@ import sys
 import warnings
 from collections.abc import Sequence
 
-from foveacl.cli import budget, detect, devices, evaluate, ops, run, simulate, trace
+from foveacl.cli import budget, detect, devices, evaluate, funnel, ops, run, simulate, trace
 from foveacl.cli.signals import EXIT_SIGNAL_BASE, signals_raise
 from foveacl.errors import FoveaclError
 
-SUBCOMMANDS = (devices, ops, budget, run, trace, simulate, detect, evaluate)
+SUBCOMMANDS = (devices, ops, budget, run, trace, simulate, detect, evaluate, funnel)
 """The sub-command modules, in the order ``foveacl --help`` lists them."""
 
 EXIT_DONE, EXIT_PARTLY_FAILED, EXIT_ERROR = 0, 1, 2

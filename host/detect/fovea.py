@@ -36,10 +36,11 @@ from foveacl.detect.cloud_edge import ring_probe
 from foveacl.detect.detection import Detection
 from foveacl.detect.labelling import label_foveas
 from foveacl.detect.params import FoveaParams
+from foveacl.detect.stages import StageRecord
 from foveacl.errors import InputValueError
 from foveacl.frontend.frame_history import FrameHistory
 from foveacl.frontend.motion_probe import motion_probe
-from foveacl.frontend.preprocessor import Preprocessor
+from foveacl.frontend.preprocessor import Candidates, Preprocessor
 from foveacl.isa import Instruction, load_program
 from foveacl.runtime.batch import GrayBatch
 from foveacl.runtime.device import DeviceContext, default_device
@@ -89,6 +90,9 @@ class FoveaDetector:
     params : FoveaParams, optional
     device : DeviceContext, optional
         Where every unit runs (default: PoCL's CPU).
+    record_stages : bool
+        Keep a :class:`~foveacl.detect.stages.StageRecord` of every frame in ``last_stages``
+        (for :mod:`foveacl.evaluation.funnel`; it costs the candidate mask's unpacking).
 
     Attributes
     ----------
@@ -102,8 +106,13 @@ class FoveaDetector:
         height: int,
         params: FoveaParams | None = None,
         device: DeviceContext | None = None,
+        *,
+        record_stages: bool = False,
     ) -> None:
         self.params = params or FoveaParams()
+        self.record_stages = record_stages
+        self.last_stages: StageRecord | None = None
+        """With ``record_stages``: what each step kept of the last frame (None before one)."""
         p = self.params
         self.program = detector_program(p)
         self.preprocessor = Preprocessor(
@@ -157,20 +166,38 @@ class FoveaDetector:
         clock = time.perf_counter()
         candidates = self.preprocessor.run(frame)
         clock = self._lap("preprocess", clock)
-        if candidates.batch is None:
-            return []
-        core = self._core(candidates.batch)
-        core.run(self.program, self.soft_core["mode"])
-        objects = core.slot(self.result_slot).to_numpy()
-        clock = self._lap("fovea_program", clock)
-        probes, boxes = self._label(objects, candidates.foveas)
-        clock = self._lap("labelling", clock)
-        if not len(probes):
-            return []
-        stats = ring_probe(self.preprocessor.frame, probes)
-        detections = self._accept(boxes, stats)
-        self._lap("cloud_edge", clock)
+        probes = np.zeros((0, 3), np.float32)
+        stats = np.zeros((0, 4), np.float32)
+        detections: list[Detection] = []
+        if candidates.batch is not None:
+            core = self._core(candidates.batch)
+            core.run(self.program, self.soft_core["mode"])
+            objects = core.slot(self.result_slot).to_numpy()
+            clock = self._lap("fovea_program", clock)
+            probes, boxes = self._label(objects, candidates.foveas)
+            clock = self._lap("labelling", clock)
+            if len(probes):
+                stats = ring_probe(self.preprocessor.frame, probes)
+                detections = self._accept(boxes, stats)
+                self._lap("cloud_edge", clock)
+        if self.record_stages:
+            self.last_stages = self._stages(candidates, probes, stats, detections)
         return detections
+
+    def _stages(
+        self,
+        candidates: Candidates,
+        probes: np.ndarray,
+        stats: np.ndarray,
+        detections: list[Detection],
+    ) -> StageRecord:
+        """The :class:`StageRecord` of the frame just detected."""
+        contrast, deviation, accepted = self._tests(stats)
+        return StageRecord(
+            g=candidates.g, candidates=candidates.mask, foveas=candidates.foveas,
+            probes=probes, ring_deviation=deviation, contrast=contrast, accepted=accepted,
+            detections=detections,
+        )  # fmt: skip
 
     def _core(self, foveas: GrayBatch) -> SoftCore:
         """The detector's soft core, made on the first frame with foveas (slots for
@@ -202,15 +229,7 @@ class FoveaDetector:
 
     def _accept(self, boxes: np.ndarray, stats: np.ndarray) -> list[Detection]:
         """Objects that pass the cloud-edge and contrast tests, in frame pixels, merged."""
-        p = self.params
-        mean, deviation, low, high = stats.T
-        dark, bright = low - mean, high - mean
-        contrast = np.where(-dark >= bright, dark, bright)
-        keep = (
-            (deviation <= p.max_ring_std)
-            & (np.abs(contrast) >= p.min_contrast)
-            & (np.abs(contrast) >= p.min_snr * deviation)
-        )
+        contrast, deviation, keep = self._tests(stats)
         kept = []  # x0, y0, x1, y1, contrast, score
         for index in np.flatnonzero(keep):
             x0, y0, w, h = boxes[index]
@@ -225,8 +244,23 @@ class FoveaDetector:
                 float(c),
                 float(s),
             )
-            for x0, y0, x1, y1, c, s in merge_boxes(kept, p.merge_gap)
+            for x0, y0, x1, y1, c, s in merge_boxes(kept, self.params.merge_gap)
         ]
+
+    def _tests(self, stats: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each object's contrast (its core's extreme farther from the ring's mean, minus the
+        mean) and ring deviation, from its ring statistics, and whether it passes the cloud-edge
+        and contrast tests."""
+        p = self.params
+        mean, deviation, low, high = stats.T
+        dark, bright = low - mean, high - mean
+        contrast = np.where(-dark >= bright, dark, bright)
+        keep = (
+            (deviation <= p.max_ring_std)
+            & (np.abs(contrast) >= p.min_contrast)
+            & (np.abs(contrast) >= p.min_snr * deviation)
+        )
+        return contrast, deviation, keep
 
 
 def merge_boxes(boxes: list[list[float]], gap: float) -> list[list[float]]:
