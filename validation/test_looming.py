@@ -144,9 +144,17 @@ def test_lifelong_growth_is_the_slope_since_the_first_detection():
     assert looming.growth().points == 20
 
 
-def test_among_clutter_a_point_moving_against_the_sky_is_confirmed():
-    confirmed = _clutter_run(None, lambda t: -30.0, rate_px=0.5)  # 0.5 deg/s against the camera
-    assert confirmed and confirmed[0] <= 40
+def test_motion_against_the_camera_alone_confirms_only_where_its_share_allows():
+    """A point on flat sky among clouds, 0.5 deg/s against the camera, holding its contrast: a
+    wisp drifting with the wind moves so, and by default that is no evidence; a share of 1
+    (every detection may take the camera as reference) confirms it by its motion."""
+    moving = lambda params: _clutter_run(params, lambda t: -30.0, rate_px=0.5)  # noqa: E731
+    assert moving(None) == []
+    confirmed = moving(TrackerParams(camera_motion_share=1.0))
+    assert confirmed and confirmed[0] <= TrackerParams().against_background_hits
+    # against a textured background of its own the same motion is evidence at any share
+    textured = _clutter_run(None, lambda t: -30.0, rate_px=0.5, texture=lambda frame: 3.0)
+    assert textured and textured[0] <= TrackerParams().against_background_hits
 
 
 def test_a_flat_background_without_textured_neighbours_takes_the_cameras_motion():
@@ -154,5 +162,6 @@ def test_a_flat_background_without_textured_neighbours_takes_the_cameras_motion(
     cloud = Detection(300, 300, 2, 2, 20, 10, BackgroundMotion(2.0, 0.0, 4.0, 1.0, -0.5, 4.0))
     rates = background_rates([flat, cloud], RIG, FPS, TrackerParams())
     deg = RIG.deg_per_px
-    assert rates[0] == pytest.approx((1.0 * deg[0] * FPS, 0.5 * deg[1] * FPS), rel=1e-3)
-    assert rates[1] == pytest.approx((2.0 * deg[0] * FPS, 0.0), abs=1e-6)
+    assert rates[0][:2] == pytest.approx((1.0 * deg[0] * FPS, 0.5 * deg[1] * FPS), rel=1e-3)
+    assert rates[1][:2] == pytest.approx((2.0 * deg[0] * FPS, 0.0), abs=1e-6)
+    assert rates[0].camera and not rates[1].camera  # the cloud's own motion is no camera's

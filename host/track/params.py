@@ -79,6 +79,15 @@ class TrackerParams:
         wanders as its cloud evolves, and thousands of candidates are tested every frame.
     against_background_hits : int
         Fewest detections on which that test is taken: 40, 2 s at 20 Hz.
+    camera_motion_share : float
+        The largest share of a track's probed detections whose reference was the camera's own
+        motion (no textured background behind them or near them) for which motion against the
+        reference confirms it.  0, the default: only a real background, the object's own or its
+        neighbours', is evidence.  Against the camera a wisp beside a cloud drifts with the wind,
+        and a feature of a low overcast deck moves by the wind and by the parallax of the own
+        aircraft's flight, as a crossing aircraft would; on dev 1.0 (the earlier rule) confirmed
+        9 false tracks by motion, 7 of them under overcast, and no intruder
+        (``bench/evaluation/dev-sweeps.md``).
     background_radius : float
         A detection whose own background is flat takes the background motion of the textured
         ones within this many pixels in its frame (a wisp beside its cloud), 64 by default.
@@ -98,7 +107,12 @@ class TrackerParams:
         of 25 s (the paper's 20 s of warning, and a margin); over the track's whole life it must
         have grown by at least half that (:meth:`~foveacl.track.looming.Looming.lifelong_slope`).
     growth_sigmas : float
-        Standard errors by which that growth must exceed 0: 5.
+        Standard errors by which that growth must exceed 0: 7.  Every tentative track is tested
+        every frame for up to ``max_pending_frames``, so a persistent cloudlet's growth, which
+        wanders about 0, crosses a threshold in the end: at 5 the false tracks by growth crossed
+        it at z 5.0 to 5.6 after 40 to 180 detections.  On dev, 7 (with
+        ``camera_motion_share`` 0) took the false tracks from 34 to 22 and kept the 9 intruders
+        confirmed, each 20 to 90 m later (``bench/evaluation/dev-sweeps.md``).
     textured_growth_share, textured_growth_sigmas : float
         A track at least ``textured_growth_share`` of whose probed detections had a textured
         background of their own (``background_texture``: the object seen against cloud or
@@ -110,7 +124,7 @@ class TrackerParams:
         17,910 frames) for one encounter of 24 fewer: a Cessna seen against a cloud deck, which
         12 standard errors keep, at 52 false tracks (``bench/evaluation/dev-sweeps.md``); on
         ``test`` and ``empty`` they cut them from 54 to 33 and 50 to 31 (``bench/RESULTS.md``).
-        1.0 and 5.0 leave the growth test as it was.
+        1.0 and ``growth_sigmas`` leave the growth test as it is elsewhere.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against
@@ -144,12 +158,13 @@ class TrackerParams:
     background_texture: float = 1.0
     against_background_chi2: float = 64.0
     against_background_hits: int = 40
+    camera_motion_share: float = 0.0
     background_rate_tolerance: float = 0.05
     background_radius: float = 64.0
     growth_window_s: float = 8.0
     growth_min_hits: int = 40
     min_growth: float = 0.08
-    growth_sigmas: float = 5.0
+    growth_sigmas: float = 7.0
     textured_growth_share: float = 0.5
     textured_growth_sigmas: float = math.inf
     clear_surroundings: float = 0.0
@@ -182,9 +197,8 @@ class TrackerParams:
         self._require("growth_min_hits", self.growth_min_hits >= 4, "at least 4")
         for name in ("min_growth", "growth_sigmas", "textured_growth_sigmas", "clear_surroundings"):
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
-        self._require(
-            "textured_growth_share", 0 <= self.textured_growth_share <= 1, "0 <= value <= 1"
-        )
+        for name in ("textured_growth_share", "camera_motion_share"):
+            self._require(name, 0 <= getattr(self, name) <= 1, "0 <= value <= 1")
         self._require(
             "max_pending_frames",
             self.max_pending_frames >= self.confirm_window,

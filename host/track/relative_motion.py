@@ -20,6 +20,10 @@ detections averages away: the probe's sub-pixel bias, and a fragment that slides
 A detection whose own background is flat takes the motion of the textured backgrounds near it in
 its frame (a wisp beside its cloud), and where there are none, the camera's own motion: that of
 whatever lies at the sky's distance and holds its bearing (an isolated cloudlet on clear sky).
+Motion against the camera confirms a track only where at most a share ``camera_motion_share``
+(default 0) of its probed detections took it as their reference: a wisp drifts with the wind, and
+a low overcast deck's features move by the wind and the own aircraft's parallax, against the
+camera as a crossing aircraft would.
 A track whose surroundings (:attr:`~foveacl.detect.detection.BackgroundMotion.surroundings`)
 were clear for all but a share ``clear_surroundings`` of its detections is confirmed by its
 detections alone.  Any other track that moves with its reference is confirmed only once it looms
@@ -37,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,6 +50,15 @@ from foveacl.frontend.rig import CameraRig
 from foveacl.track.line_sums import LineSums
 from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
+
+
+class BackgroundRate(NamedTuple):
+    """The angular rate (deg/s) of a detection's reference, and whether that is the camera's own
+    motion (no textured background behind it or near it in its frame)."""
+
+    azimuth: float
+    elevation: float
+    camera: bool = False
 
 
 @dataclass
@@ -65,6 +79,7 @@ class RelativeMotion:
     measured: int = 0
     cluttered: int = 0
     textured: int = 0
+    camera_referenced: int = 0
     origin: tuple[float, float, float] | None = None
     """Time and direction of the first probed detection."""
     directions: LineSums = field(default_factory=lambda: LineSums(2))
@@ -76,7 +91,7 @@ class RelativeMotion:
         self,
         time: float,
         direction: tuple[float, float],
-        rate: tuple[float, float] | None,
+        rate: BackgroundRate | None,
         cluttered: bool,
         textured: bool,
     ) -> None:
@@ -87,6 +102,7 @@ class RelativeMotion:
         self.textured += textured
         if rate is not None:
             self.measured += 1
+            self.camera_referenced += rate.camera
             self.rate_sums += (rate[0], rate[1], rate[0] ** 2, rate[1] ** 2)
             if self.origin is None:
                 self.origin = (time, *direction)
@@ -103,6 +119,11 @@ class RelativeMotion:
     def textured_fraction(self) -> float:
         """The share of the probed detections whose own background was textured."""
         return self.textured / self.measured if self.measured else 0.0
+
+    @property
+    def camera_fraction(self) -> float:
+        """The share of the probed detections whose reference was the camera's own motion."""
+        return self.camera_referenced / self.measured if self.measured else 0.0
 
     def chi2(self) -> float:
         """The z^2 of the module's text; 0 with fewer than three probed detections."""
@@ -144,8 +165,10 @@ def may_confirm(
         return not probed
     if relative.cluttered_fraction < params.clear_surroundings:
         return True
-    if relative.measured >= params.against_background_hits and (
-        relative.chi2() >= params.against_background_chi2
+    if (
+        relative.measured >= params.against_background_hits
+        and relative.camera_fraction <= params.camera_motion_share
+        and relative.chi2() >= params.against_background_chi2
     ):
         return True
     if len(looming.samples) < params.growth_min_hits:
@@ -161,14 +184,14 @@ def may_confirm(
 
 def background_rates(
     detections: list[Detection], rig: CameraRig, fps: float, params: TrackerParams
-) -> list[tuple[float, float] | None]:
+) -> list[BackgroundRate | None]:
     """The angular rate (deg/s) of each detection's reference: its background's own where that is
     textured (``background_texture``), else the median of the textured ones within
     ``background_radius`` pixels in this frame (a wisp on flat sky beside its cloud moves with
     that cloud), else the camera's (the sky's distance); None where its background was not
     probed.  Every detection's rates come from one pass over the frame's detections."""
     probed = [index for index, d in enumerate(detections) if d.background is not None]
-    rates: list[tuple[float, float] | None] = [None] * len(detections)
+    rates: list[BackgroundRate | None] = [None] * len(detections)
     if not probed:
         return rates
     motions = [detections[index].background for index in probed]
@@ -182,13 +205,15 @@ def background_rates(
     camera_rates = _rates(xy, camera, rig, fps)
     for row, index in enumerate(probed):
         if own_textured[row]:
-            rates[index] = (float(own_rates[row, 0]), float(own_rates[row, 1]))
+            rates[index] = BackgroundRate(float(own_rates[row, 0]), float(own_rates[row, 1]))
             continue
         near = ((known_xy - xy[row]) ** 2).sum(axis=1) <= limit
         if near.any():
-            rates[index] = (_median(known[near, 0]), _median(known[near, 1]))
+            rates[index] = BackgroundRate(_median(known[near, 0]), _median(known[near, 1]))
         else:
-            rates[index] = (float(camera_rates[row, 0]), float(camera_rates[row, 1]))
+            rates[index] = BackgroundRate(
+                float(camera_rates[row, 0]), float(camera_rates[row, 1]), camera=True
+            )
     return rates
 
 

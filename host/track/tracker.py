@@ -73,6 +73,7 @@ from foveacl.track.kalman import KalmanFilter, mahalanobis2_each
 from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
 from foveacl.track.relative_motion import (
+    BackgroundRate,
     RelativeMotion,
     background_rates,
     cluttered,
@@ -101,7 +102,7 @@ class _Track:
 
     def __init__(
         self, frame: int, time: float, position: np.ndarray, detection: Detection,
-        size: float, params: TrackerParams, background_rate: tuple[float, float] | None,
+        size: float, params: TrackerParams, background_rate: BackgroundRate | None,
     ) -> None:  # fmt: skip
         self.filter = KalmanFilter(
             position, params.measurement_variance, params.initial_rate_sigma, params.process_noise
@@ -121,7 +122,7 @@ class _Track:
 
     def _record(
         self, time: float, detection: Detection, size: float, position: np.ndarray,
-        background_rate: tuple[float, float] | None,
+        background_rate: BackgroundRate | None,
     ) -> None:  # fmt: skip
         self.detection = detection
         self.hits += 1
@@ -136,7 +137,7 @@ class _Track:
 
     def hit(
         self, time: float, position: np.ndarray, detection: Detection, size: float,
-        background_rate: tuple[float, float] | None,
+        background_rate: BackgroundRate | None,
     ) -> None:  # fmt: skip
         self.filter.update(position)
         self._record(time, detection, size, position, background_rate)
@@ -287,7 +288,7 @@ class Tracker:
         time: float,
         detections: list[Detection],
         positions: np.ndarray,
-        rates: list[tuple[float, float] | None],
+        rates: list[BackgroundRate | None],
     ) -> tuple[set[int], list[int]]:
         """Update the tracks with the detections assigned to them, the confirmed tracks first.
 
@@ -329,7 +330,7 @@ class Tracker:
         time: float,
         detection: Detection,
         position: np.ndarray,
-        background_rate: tuple[float, float] | None,
+        background_rate: BackgroundRate | None,
     ) -> _Track:
         """A new track at a detection that no track took; confirmed at once with 1-of-N."""
         track = _Track(
