@@ -145,16 +145,19 @@ def test_lifelong_growth_is_the_slope_since_the_first_detection():
 
 
 def test_motion_against_the_camera_alone_confirms_only_where_its_share_allows():
-    """A point on flat sky among clouds, 0.5 deg/s against the camera, holding its contrast: a
-    wisp drifting with the wind moves so, and by default that is no evidence; a share of 1
-    (every detection may take the camera as reference) confirms it by its motion."""
-    moving = lambda params: _clutter_run(params, lambda t: -30.0, rate_px=0.5)  # noqa: E731
-    assert moving(None) == []
-    confirmed = moving(TrackerParams(camera_motion_share=1.0))
-    assert confirmed and confirmed[0] <= TrackerParams().against_background_hits
+    """A point on flat sky among clouds, 0.5 deg/s against the camera, holding its contrast: by
+    default its motion against the camera confirms it; with a share of 0 (a wisp drifting with
+    the wind moves so) only a textured background's motion does."""
+    hits = TrackerParams().against_background_hits
+    moving = lambda params, texture: _clutter_run(  # noqa: E731
+        params, lambda t: -30.0, rate_px=0.5, texture=lambda frame: texture
+    )
+    confirmed = moving(None, 0.3)
+    assert confirmed and confirmed[0] <= hits
+    assert moving(TrackerParams(camera_motion_share=0.0), 0.3) == []
     # against a textured background of its own the same motion is evidence at any share
-    textured = _clutter_run(None, lambda t: -30.0, rate_px=0.5, texture=lambda frame: 3.0)
-    assert textured and textured[0] <= TrackerParams().against_background_hits
+    textured = moving(TrackerParams(camera_motion_share=0.0), 3.0)
+    assert textured and textured[0] <= hits
 
 
 def test_a_flat_background_without_textured_neighbours_takes_the_cameras_motion():

@@ -82,12 +82,13 @@ class TrackerParams:
     camera_motion_share : float
         The largest share of a track's probed detections whose reference was the camera's own
         motion (no textured background behind them or near them) for which motion against the
-        reference confirms it.  0, the default: only a real background, the object's own or its
-        neighbours', is evidence.  Against the camera a wisp beside a cloud drifts with the wind,
-        and a feature of a low overcast deck moves by the wind and by the parallax of the own
-        aircraft's flight, as a crossing aircraft would; on dev 1.0 (the earlier rule) confirmed
-        9 false tracks by motion, 7 of them under overcast, and no intruder
-        (``bench/evaluation/dev-sweeps.md``).
+        reference confirms it.  1, the default, sets no limit.  0 takes only a real background,
+        the object's own or its neighbours', as evidence: against the camera a wisp beside a
+        cloud drifts with the wind, and a feature of a low overcast deck moves by the wind and
+        the parallax of the own aircraft's flight, as a crossing aircraft would.  On dev, 0 took
+        5 false tracks of 34 and no intruder; but the demo's head-on intruder over drifting
+        cumulus (the plain renderer) is confirmed by its motion against the camera at 2,490 m,
+        and with 0 only at 1,010 m (``bench/evaluation/dev-sweeps.md``).
     background_radius : float
         A detection whose own background is flat takes the background motion of the textured
         ones within this many pixels in its frame (a wisp beside its cloud), 64 by default.
@@ -110,9 +111,9 @@ class TrackerParams:
         Standard errors by which that growth must exceed 0: 7.  Every tentative track is tested
         every frame for up to ``max_pending_frames``, so a persistent cloudlet's growth, which
         wanders about 0, crosses a threshold in the end: at 5 the false tracks by growth crossed
-        it at z 5.0 to 5.6 after 40 to 180 detections.  On dev, 7 (with
-        ``camera_motion_share`` 0) took the false tracks from 34 to 22 and kept the 9 intruders
-        confirmed, each 20 to 90 m later (``bench/evaluation/dev-sweeps.md``).
+        it at z 5.0 to 5.7 after 40 to 180 detections.  On dev, 7 took the false tracks from 34
+        to 27 and kept the 9 intruders confirmed, each 20 to 90 m later
+        (``bench/evaluation/dev-sweeps.md``).
     textured_growth_share, textured_growth_sigmas : float
         A track at least ``textured_growth_share`` of whose probed detections had a textured
         background of their own (``background_texture``: the object seen against cloud or
@@ -158,7 +159,7 @@ class TrackerParams:
     background_texture: float = 1.0
     against_background_chi2: float = 64.0
     against_background_hits: int = 40
-    camera_motion_share: float = 0.0
+    camera_motion_share: float = 1.0
     background_rate_tolerance: float = 0.05
     background_radius: float = 64.0
     growth_window_s: float = 8.0

@@ -21,9 +21,10 @@ A detection whose own background is flat takes the motion of the textured backgr
 its frame (a wisp beside its cloud), and where there are none, the camera's own motion: that of
 whatever lies at the sky's distance and holds its bearing (an isolated cloudlet on clear sky).
 Motion against the camera confirms a track only where at most a share ``camera_motion_share``
-(default 0) of its probed detections took it as their reference: a wisp drifts with the wind, and
-a low overcast deck's features move by the wind and the own aircraft's parallax, against the
-camera as a crossing aircraft would.
+(default 1: any) of its probed detections took it as their reference: a wisp drifts with the
+wind, and a low overcast deck's features move by the wind and the own aircraft's parallax,
+against the camera as a crossing aircraft would, but so does an intruder against the drift of
+the clouds from which the camera's motion was measured.
 A track whose surroundings (:attr:`~foveacl.detect.detection.BackgroundMotion.surroundings`)
 were clear for all but a share ``clear_surroundings`` of its detections is confirmed by its
 detections alone.  Any other track that moves with its reference is confirmed only once it looms
