@@ -167,7 +167,8 @@ class FoveaDetector:
         candidates = self.preprocessor.run(frame)
         clock = self._lap("preprocess", clock)
         probes = np.zeros((0, 3), np.float32)
-        stats = np.zeros((0, 4), np.float32)
+        none = np.zeros(0, np.float32)
+        tested = (none, none, np.zeros(0, bool))  # contrast, ring deviation, accepted
         detections: list[Detection] = []
         if candidates.batch is not None:
             core = self._core(candidates.batch)
@@ -177,22 +178,23 @@ class FoveaDetector:
             probes, boxes = self._label(objects, candidates.foveas)
             clock = self._lap("labelling", clock)
             if len(probes):
-                stats = ring_probe(self.preprocessor.frame, probes)
-                detections = self._accept(boxes, stats)
+                tested = self._tests(ring_probe(self.preprocessor.frame, probes))
+                detections = self._accept(boxes, *tested)
                 self._lap("cloud_edge", clock)
         if self.record_stages:
-            self.last_stages = self._stages(candidates, probes, stats, detections)
+            self.last_stages = self._stages(candidates, probes, tested, detections)
         return detections
 
     def _stages(
         self,
         candidates: Candidates,
         probes: np.ndarray,
-        stats: np.ndarray,
+        tested: tuple[np.ndarray, np.ndarray, np.ndarray],
         detections: list[Detection],
     ) -> StageRecord:
-        """The :class:`StageRecord` of the frame just detected."""
-        contrast, deviation, accepted = self._tests(stats)
+        """The :class:`StageRecord` of the frame just detected; ``tested``: what
+        :meth:`_tests` made of its objects."""
+        contrast, deviation, accepted = tested
         return StageRecord(
             g=candidates.g, candidates=candidates.mask, foveas=candidates.foveas,
             probes=probes, ring_deviation=deviation, contrast=contrast, accepted=accepted,
@@ -227,9 +229,11 @@ class FoveaDetector:
         boxes = stats[fits, :4] + np.column_stack([origin, np.zeros_like(origin)])
         return probes, boxes
 
-    def _accept(self, boxes: np.ndarray, stats: np.ndarray) -> list[Detection]:
-        """Objects that pass the cloud-edge and contrast tests, in frame pixels, merged."""
-        contrast, deviation, keep = self._tests(stats)
+    def _accept(
+        self, boxes: np.ndarray, contrast: np.ndarray, deviation: np.ndarray, keep: np.ndarray
+    ) -> list[Detection]:
+        """The objects ``keep`` marks (those that passed :meth:`_tests`), in frame pixels,
+        merged."""
         kept = []  # x0, y0, x1, y1, contrast, score
         for index in np.flatnonzero(keep):
             x0, y0, w, h = boxes[index]
