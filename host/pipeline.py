@@ -63,6 +63,9 @@ class Pipeline:
         Pixel to angle mapping; default: one camera of this size at 0.05 degrees a pixel.
     fps : float
         Frame rate of the input.
+    record_stages : bool
+        The ``foveacl`` detector keeps a record of what each of its stages kept of the last
+        frame (``detector.last_stages``, :class:`~foveacl.detect.stages.StageRecord`).
 
     Attributes
     ----------
@@ -85,6 +88,7 @@ class Pipeline:
         device: str | None = None,
         rig: CameraRig | None = None,
         fps: float = 20.0,
+        record_stages: bool = False,
     ) -> None:
         detector_params, tracker_params = split_params(detector, params)
         self.rig = rig or CameraRig.single(width, height)
@@ -94,7 +98,9 @@ class Pipeline:
                 f"are {width}x{height}"
             )
         if isinstance(detector_params, FoveaParams):
-            self.detector = FoveaDetector(width, height, detector_params, open_device(device))
+            self.detector = FoveaDetector(
+                width, height, detector_params, open_device(device), record_stages=record_stages
+            )
         else:
             self.detector = CmoDetector(width, height, detector_params)
         self.tracker = Tracker(self.rig, fps, tracker_params)
@@ -323,8 +329,8 @@ def stage_records(
         if pipeline is None:
             height, width = image.shape
             pipeline = Pipeline(
-                width, height, params=params, device=device, rig=rig, fps=source.fps
-            )
-            pipeline.detector.record_stages = True
+                width, height, params=params, device=device, rig=rig, fps=source.fps,
+                record_stages=True,
+            )  # fmt: skip
         result = pipeline.process(number, image)
         yield number, pipeline.detector.last_stages, result.tracks
