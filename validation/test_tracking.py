@@ -11,7 +11,7 @@ import pytest
 from foveacl.detect.detection import Detection
 from foveacl.frontend.rig import CameraRig
 from foveacl.track.approach import fit_approach
-from foveacl.track.kalman import KalmanFilter
+from foveacl.track.kalman import KalmanBank
 from foveacl.track.params import TrackerParams
 from foveacl.track.tracker import Tracker
 
@@ -49,30 +49,89 @@ def test_kalman_filter_without_process_noise_is_the_least_squares_line(rng):
     t = np.arange(30) / FPS
     truth = np.stack([1.0 + 2.0 * t, -3.0 - 0.5 * t], axis=1)
     measured = truth + rng.normal(0, 0.05, truth.shape)
-    kf = KalmanFilter(measured[0], 0.05**2, 1e4, 0.0)
+    kf = KalmanBank(0.05**2, 1e4, 0.0)
+    kf.add(measured[:1])
     for z in measured[1:]:
         kf.predict(1 / FPS)
-        kf.update(z)
+        kf.update([0], z)
     design = np.stack([np.ones_like(t), t - t[-1]], axis=1)
     (az0, az_rate), *_ = np.linalg.lstsq(design, measured[:, 0], rcond=None)
     (el0, el_rate), *_ = np.linalg.lstsq(design, measured[:, 1], rcond=None)
-    np.testing.assert_allclose(kf.state, [az0, el0, az_rate, el_rate], atol=1e-6)
+    np.testing.assert_allclose(kf.state[0], [az0, el0, az_rate, el_rate], atol=1e-6)
 
 
 def test_kalman_filter_innovations_are_consistent(rng):
     """On data from its own model the normalized innovations average 2 (2 degrees of freedom)."""
     q, r, dt = 1.0, 0.058**2, 1 / FPS
     truth = np.array([0.0, 0.0, 2.0, -1.0])
-    kf = KalmanFilter(truth[:2], r, 5.0, q)
+    kf = KalmanBank(r, 5.0, q)
+    kf.add(truth[None, :2])
     nis = []
     for _ in range(2000):
         truth[:2] += truth[2:] * dt
         truth[2:] += rng.normal(0, math.sqrt(q * dt), 2)  # a random walk of the rates
         kf.predict(dt)
         z = truth[:2] + rng.normal(0, math.sqrt(r), 2)
-        nis.append(float(kf.mahalanobis2(z)[0]))
-        kf.update(z)
+        nis.append(float(kf.mahalanobis2([0], z)[0, 0]))
+        kf.update([0], z)
     assert np.mean(nis[100:]) == pytest.approx(2.0, rel=0.1)
+
+
+def _textbook_predict(state, covariance, q, dt):
+    """The 4 x 4 constant-velocity filter's prediction as the textbook writes it: the reference
+    of the bank's closed forms."""
+    transition = np.eye(4)
+    transition[0, 2] = transition[1, 3] = dt
+    noise = np.kron([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]], np.eye(2)) * q
+    return transition @ state, transition @ covariance @ transition.T + noise
+
+
+def _textbook_update(state, covariance, r, measured):
+    """The 4 x 4 filter's update by a measured direction, Joseph form, as the textbook has it."""
+    h = np.eye(2, 4)
+    gain = covariance @ h.T @ np.linalg.inv(h @ covariance @ h.T + r * np.eye(2))
+    joseph = np.eye(4) - gain @ h
+    return (
+        state + gain @ (measured - h @ state),
+        joseph @ covariance @ joseph.T + gain @ (r * np.eye(2)) @ gain.T,
+    )
+
+
+def test_kalman_bank_is_the_textbook_filter_for_every_row(rng):
+    """Filters added at different times, updated on different frames and reordered by ``keep``
+    follow the 4 x 4 textbook filter: state, covariance and Mahalanobis distances."""
+    r, q, rate_sigma, dt = 0.06**2, 1.0, 10.0, 1 / FPS
+    bank = KalmanBank(r, rate_sigma, q)
+    reference: list[tuple[np.ndarray, np.ndarray]] = []
+    for step in range(120):
+        bank.predict(dt)
+        reference = [_textbook_predict(state, covariance, q, dt) for state, covariance in reference]
+        probe = rng.normal(0, 1, (3, 2))
+        expected = [
+            [(z - x[:2]) @ np.linalg.inv(c[:2, :2] + r * np.eye(2)) @ (z - x[:2]) for z in probe]
+            for x, c in reference
+        ]
+        distances = bank.mahalanobis2(np.arange(len(bank)), probe)
+        np.testing.assert_allclose(distances, np.reshape(expected, (-1, 3)), rtol=1e-9)
+        measured = rng.normal(0, 1, (len(bank), 2))
+        hit = np.flatnonzero(rng.random(len(bank)) < 0.7)
+        bank.update(hit, measured[hit])
+        for index in hit:
+            reference[index] = _textbook_update(*reference[index], r, measured[index])
+        if step % 10 == 9:  # drop a third of the filters, reverse the order of the rest
+            kept = [i for i in range(len(bank)) if i % 3][::-1]
+            bank.keep(kept)
+            reference = [reference[i] for i in kept]
+        new = rng.normal(0, 1, (int(rng.integers(0, 3)), 2))
+        assert bank.add(new).tolist() == list(range(len(reference), len(reference) + len(new)))
+        start = np.diag([r, r, rate_sigma**2, rate_sigma**2])
+        reference += [(np.array([*z, 0.0, 0.0]), start) for z in new]
+    assert len(bank) > 5
+    for row, (state, covariance) in enumerate(reference):
+        np.testing.assert_allclose(bank.state[row], state, rtol=1e-9, atol=1e-12)
+        p, c, v = bank.blocks[row]
+        block = np.kron([[p, c], [c, v]], np.eye(2))
+        np.testing.assert_allclose(block, covariance, rtol=1e-9, atol=1e-15)
 
 
 # --- time to collision from angular growth -------------------------------------------------------

@@ -1,97 +1,133 @@
-"""A constant-velocity Kalman filter in azimuth and elevation: one per track of the tracker.
+"""Constant-velocity Kalman filters in azimuth and elevation: one row of a bank per track.
 
-The state is ``[azimuth, elevation, azimuth_rate, elevation_rate]`` (degrees, deg/s), driven by
-white-noise angular acceleration; each measurement is a direction (azimuth, elevation).  The model
-and its noise levels are described in :mod:`foveacl.track.tracker`.
+Each filter's state is ``[azimuth, elevation, azimuth_rate, elevation_rate]`` (degrees, deg/s),
+driven by white-noise angular acceleration of spectral density ``q`` per axis; each measurement
+is a direction (azimuth, elevation) with the variance ``r`` per axis.  The model and its noise
+levels are described in :mod:`foveacl.track.tracker`.
+
+The two axes share their dynamics, their noise and their times, and a filter starts with the same
+variances on both and no correlation between them, so its 4 x 4 covariance is two copies of one
+2 x 2 block ``[[p, c], [c, v]]`` (position variance, position-rate covariance, rate variance) and
+stays so.  :class:`KalmanBank` keeps that block per filter, three numbers, and steps every
+filter of the tracker at once with the closed forms of the equations:
+
+    predict by dt:  p += 2 c dt + v dt^2 + q dt^3 / 3,  c += v dt + q dt^2 / 2,  v += q dt
+    update:         s = p + r (the innovation's variance per axis), gains k = p / s, l = c / s;
+                    Joseph form: p' = (1 - k)^2 p + k^2 r,  c' = (1 - k)(c - l p) + k l r,
+                    v' = v - 2 l c + l^2 p + l^2 r
+
+The Joseph form keeps the block symmetric and positive however the rounding goes.  The squared
+Mahalanobis distance of a measured direction is its squared distance from the prediction over
+``s``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from functools import lru_cache
-
 import numpy as np
 
 
-class KalmanFilter:
-    """Constant-velocity Kalman filter on ``[azimuth, elevation, azimuth_rate, elevation_rate]``.
+class KalmanBank:
+    """Constant-velocity Kalman filters on ``[azimuth, elevation, azimuth_rate,
+    elevation_rate]``, one row each.
 
     Parameters
     ----------
-    position : (2,) array_like
-        The first measured direction, degrees.
     measurement_variance : float
-        Variance of a measured direction per axis, deg^2; also the initial position variance.
+        ``r``: variance of a measured direction per axis, deg^2; also a new filter's position
+        variance.
     rate_sigma : float
-        Initial standard deviation of the rates (which start at 0), deg/s.
+        Standard deviation of a new filter's rates (which start at 0), deg/s.
     process_noise : float
-        Spectral density of the white-noise acceleration per axis, deg^2/s^3.
+        ``q``: spectral density of the white-noise acceleration per axis, deg^2/s^3.
+
+    Attributes
+    ----------
+    state : numpy.ndarray
+        ``(n, 4)``: each filter's azimuth, elevation (degrees) and their rates (deg/s).
+    blocks : numpy.ndarray
+        ``(n, 3)``: each filter's position variance, position-rate covariance and rate variance
+        per axis (deg^2, deg^2/s, deg^2/s^2).
     """
 
-    _H = np.eye(2, 4)
-    _I = np.eye(4)
-
     def __init__(
-        self,
-        position: Sequence[float] | np.ndarray,
-        measurement_variance: float,
-        rate_sigma: float,
-        process_noise: float,
+        self, measurement_variance: float, rate_sigma: float, process_noise: float
     ) -> None:
-        self.state = np.array([*np.asarray(position, float), 0.0, 0.0])
-        self.covariance = np.diag([measurement_variance] * 2 + [rate_sigma**2] * 2)
-        self.measurement_covariance = measurement_variance * np.eye(2)
-        self.process_noise = process_noise
+        self.measurement_variance = float(measurement_variance)
+        self.rate_variance = float(rate_sigma) ** 2
+        self.process_noise = float(process_noise)
+        self.state = np.zeros((0, 4))
+        self.blocks = np.zeros((0, 3))
+
+    def __len__(self) -> int:
+        return len(self.state)
+
+    def add(self, positions: np.ndarray) -> np.ndarray:
+        """New filters at measured directions ``(m, 2)``, degrees, rates 0; returns their rows."""
+        positions = np.asarray(positions, float).reshape(-1, 2)
+        first = len(self)
+        fresh = np.zeros((len(positions), 4))
+        fresh[:, :2] = positions
+        block = np.array([self.measurement_variance, 0.0, self.rate_variance])
+        self.state = np.concatenate([self.state, fresh])
+        self.blocks = np.concatenate([self.blocks, np.broadcast_to(block, (len(positions), 3))])
+        return np.arange(first, len(self))
+
+    def keep(self, rows: np.ndarray) -> None:
+        """Keep only the filters of ``rows``, in that order: row ``i`` becomes ``rows[i]``'s."""
+        rows = np.asarray(rows, np.intp)
+        self.state = self.state[rows]
+        self.blocks = self.blocks[rows]
 
     def predict(self, dt: float) -> None:
-        """Advance the state by ``dt`` seconds."""
-        transition, noise = _motion_model(float(dt), float(self.process_noise))
-        self.state = transition @ self.state
-        self.covariance = transition @ self.covariance @ transition.T + noise
-
-    def innovation_covariance(self) -> np.ndarray:
-        """Covariance (2, 2) of the next measurement's innovation, deg^2."""
-        return self.covariance[:2, :2] + self.measurement_covariance
-
-    def mahalanobis2(self, positions: np.ndarray) -> np.ndarray:
-        """Squared Mahalanobis distances (n,) of measured directions (n, 2) from the prediction."""
-        return mahalanobis2_each([self], positions)[0]
-
-    def update(self, position: Sequence[float] | np.ndarray) -> None:
-        """Correct the state with a measured direction (2,), degrees."""
-        innovation = np.asarray(position, float) - self.state[:2]
-        gain = np.linalg.solve(self.innovation_covariance(), self.covariance[:2, :]).T
-        self.state = self.state + gain @ innovation
-        joseph = self._I - gain @ self._H  # Joseph form: stays symmetric and positive
-        self.covariance = (
-            joseph @ self.covariance @ joseph.T + gain @ self.measurement_covariance @ gain.T
+        """Advance every filter by ``dt`` seconds."""
+        q = self.process_noise
+        self.state[:, :2] += self.state[:, 2:] * dt
+        p, c, v = self.blocks.T
+        self.blocks = np.stack(
+            [
+                p + 2 * c * dt + v * dt**2 + q * dt**3 / 3,
+                c + v * dt + q * dt**2 / 2,
+                v + q * dt,
+            ],
+            axis=1,
         )
 
+    def innovation_variance(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """``s`` per axis, deg^2, of the next measurement's innovation of ``rows`` (all when
+        None)."""
+        blocks = self.blocks if rows is None else self.blocks[np.asarray(rows, np.intp)]
+        return blocks[:, 0] + self.measurement_variance
 
-def mahalanobis2_each(filters: Sequence[KalmanFilter], positions: np.ndarray) -> np.ndarray:
-    """Squared Mahalanobis distances (T, n) of measured directions (n, 2) from the prediction of
-    each of ``filters`` (T): the tracker's gating of every track against every detection at once,
-    by the closed-form inverse of each 2 x 2 innovation covariance."""
-    positions = np.asarray(positions, float).reshape(-1, 2)
-    predicted = np.array([f.state[:2] for f in filters]).reshape(-1, 2)
-    s = np.array([f.innovation_covariance() for f in filters]).reshape(-1, 2, 2)
-    a, b, c, d = s[:, 0, 0], s[:, 0, 1], s[:, 1, 0], s[:, 1, 1]
-    determinant = a * d - b * c
-    dx = positions[None, :, 0] - predicted[:, None, 0]
-    dy = positions[None, :, 1] - predicted[:, None, 1]
-    weighted = d[:, None] * dx * dx - (b + c)[:, None] * dx * dy + a[:, None] * dy * dy
-    return weighted / determinant[:, None]
+    def mahalanobis2(self, rows: np.ndarray, positions: np.ndarray) -> np.ndarray:
+        """Squared Mahalanobis distances ``(len(rows), m)`` of measured directions ``(m, 2)``
+        from the prediction of each filter of ``rows``: the tracker's gating of every track
+        against every detection at once."""
+        rows = np.asarray(rows, np.intp)
+        positions = np.asarray(positions, float).reshape(-1, 2)
+        predicted = self.state[rows, :2]
+        dx = positions[None, :, 0] - predicted[:, None, 0]
+        dy = positions[None, :, 1] - predicted[:, None, 1]
+        return (dx * dx + dy * dy) / self.innovation_variance(rows)[:, None]
 
-
-@lru_cache(maxsize=16)
-def _motion_model(dt: float, process_noise: float) -> tuple[np.ndarray, np.ndarray]:
-    """The transition (4, 4) and process-noise covariance (4, 4) of a step of ``dt`` seconds."""
-    transition = np.eye(4)
-    transition[0, 2] = transition[1, 3] = dt
-    q = process_noise
-    noise = np.zeros((4, 4))
-    noise[[0, 1], [0, 1]] = q * dt**3 / 3
-    noise[[0, 1, 2, 3], [2, 3, 0, 1]] = q * dt**2 / 2
-    noise[[2, 3], [2, 3]] = q * dt
-    transition.flags.writeable = noise.flags.writeable = False
-    return transition, noise
+    def update(self, rows: np.ndarray, positions: np.ndarray) -> None:
+        """Correct the filters of ``rows`` (distinct) with their measured directions
+        ``(len(rows), 2)``, degrees."""
+        rows = np.asarray(rows, np.intp)
+        if not len(rows):
+            return
+        r = self.measurement_variance
+        p, c, v = self.blocks[rows].T
+        s = p + r
+        k, gain_rate = p / s, c / s
+        innovation = np.asarray(positions, float).reshape(-1, 2) - self.state[rows, :2]
+        self.state[rows, :2] += k[:, None] * innovation
+        self.state[rows, 2:] += gain_rate[:, None] * innovation
+        kept = 1 - k
+        self.blocks[rows] = np.stack(
+            [
+                kept * kept * p + k * k * r,
+                kept * (c - gain_rate * p) + k * gain_rate * r,
+                v - 2 * gain_rate * c + gain_rate * gain_rate * (p + r),
+            ],
+            axis=1,
+        )

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 
 class LineSums:
     """Sums of points ``(t, y_1 .. y_k)`` for the least-squares line of each ``y`` against ``t``.
+
+    The sums are Python floats: a track adds one point a frame and asks for its line as often,
+    and for a few channels plain float arithmetic costs a fraction of NumPy's calls on small
+    arrays (the same IEEE double operations, so the same results).
 
     Parameters
     ----------
@@ -24,41 +26,48 @@ class LineSums:
 
     def __init__(self, channels: int) -> None:
         self.channels = channels
-        self.sums = np.zeros(3 + 3 * channels)
-        """n, sum t, sum t^2; then per channel the sums of y, of t y and of y^2."""
+        self.n = 0.0
+        self.sum_t = 0.0
+        self.sum_tt = 0.0
+        self.sum_y = [0.0] * channels
+        self.sum_ty = [0.0] * channels
+        self.sum_yy = [0.0] * channels
 
     def add(self, t: float, values: Sequence[float]) -> None:
         """One point: time (or any abscissa) ``t`` and its ``channels`` values."""
-        self.sums += (
-            1.0, t, t * t, *values, *(t * value for value in values),
-            *(value * value for value in values),
-        )  # fmt: skip
+        self.n += 1.0
+        self.sum_t += t
+        self.sum_tt += t * t
+        for channel, value in enumerate(values):
+            self.sum_y[channel] += value
+            self.sum_ty[channel] += t * value
+            self.sum_yy[channel] += value * value
 
     @property
     def count(self) -> int:
         """The points added."""
-        return int(self.sums[0])
+        return int(self.n)
 
     def spread(self) -> float:
         """The sum of squared deviations of ``t`` from its mean (0 without points)."""
-        n, st, stt = self.sums[:3]
-        return float(stt - st * st / n) if n else 0.0
+        n, st = self.n, self.sum_t
+        return float(self.sum_tt - st * st / n) if n else 0.0
 
-    def covariance(self) -> np.ndarray:
+    def covariance(self) -> tuple[float, ...]:
         """Per channel, the sum of the products of the deviations of ``t`` and ``y``."""
-        n, st = self.sums[:2]
-        k = self.channels
-        return self.sums[3 + k : 3 + 2 * k] - st * self.sums[3 : 3 + k] / n
+        n, st = self.n, self.sum_t
+        return tuple(sty - st * sy / n for sy, sty in zip(self.sum_y, self.sum_ty, strict=True))
 
-    def slope(self) -> np.ndarray:
+    def slope(self) -> tuple[float, ...]:
         """Per channel, the least-squares slope of ``y`` against ``t``; the caller makes sure that
         :meth:`spread` is positive."""
-        return self.covariance() / self.spread()
+        spread = self.spread()
+        return tuple(covariance / spread for covariance in self.covariance())
 
-    def residual_sum(self) -> np.ndarray:
+    def residual_sum(self) -> tuple[float, ...]:
         """Per channel, the sum of squared residuals about the line (at least 0)."""
-        n = self.sums[0]
-        k = self.channels
-        sy, syy = self.sums[3 : 3 + k], self.sums[3 + 2 * k :]
-        covariance = self.covariance()
-        return np.maximum(syy - sy * sy / n - covariance / self.spread() * covariance, 0.0)
+        n, spread = self.n, self.spread()
+        return tuple(
+            max(syy - sy * sy / n - covariance / spread * covariance, 0.0)
+            for sy, syy, covariance in zip(self.sum_y, self.sum_yy, self.covariance(), strict=True)
+        )

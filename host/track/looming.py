@@ -76,7 +76,7 @@ class Looming:
         n = line.count
         if n < 2 or n * line.spread() <= 1e-12:
             return 0.0
-        return float(line.slope()[0])
+        return line.slope()[0]
 
     def growth(self) -> Growth:
         """The line through the window's ``(time, ln|contrast|)``; an infinite standard error

@@ -85,8 +85,9 @@ class RelativeMotion:
     """Time and direction of the first probed detection."""
     directions: LineSums = field(default_factory=lambda: LineSums(2))
     """The detections' (t, azimuth, elevation) since the first probed one, relative to it."""
-    rate_sums: np.ndarray = field(default_factory=lambda: np.zeros(4))
-    """Per axis the sum of the rates, then of their squares."""
+    rate_sums: list[float] = field(default_factory=lambda: [0.0] * 4)
+    """Per axis the sum of the rates, then of their squares (Python floats, as
+    :class:`~foveacl.track.line_sums.LineSums`)."""
 
     def add(
         self,
@@ -104,7 +105,9 @@ class RelativeMotion:
         if rate is not None:
             self.measured += 1
             self.camera_referenced += rate.camera
-            self.rate_sums += (rate[0], rate[1], rate[0] ** 2, rate[1] ** 2)
+            sums = self.rate_sums
+            for index, value in enumerate((rate[0], rate[1], rate[0] ** 2, rate[1] ** 2)):
+                sums[index] += value
             if self.origin is None:
                 self.origin = (time, *direction)
         if self.origin is not None:
@@ -132,23 +135,31 @@ class RelativeMotion:
         if n < 3:
             return 0.0
         track_rate, track_error = self._track_rate()
-        background = self.rate_sums[:2] / n
-        variance_of_rates = np.maximum(self.rate_sums[2:] - n * background**2, 0.0) / (n - 1)
-        spread = np.sqrt(variance_of_rates / n)
-        variance = track_error**2 + spread**2 + self.tolerance_deg_s**2
-        return float((((track_rate - background) ** 2) / np.maximum(variance, 1e-12)).sum())
+        tolerance = self.tolerance_deg_s**2
+        total = 0.0
+        for axis in range(2):
+            background = self.rate_sums[axis] / n
+            variance_of_rates = max(self.rate_sums[2 + axis] - n * (background * background), 0.0)
+            spread = math.sqrt(variance_of_rates / (n - 1) / n)
+            error = track_error[axis]
+            variance = error * error + spread * spread + tolerance
+            difference = track_rate[axis] - background
+            total += difference * difference / max(variance, 1e-12)
+        return total
 
-    def _track_rate(self) -> tuple[np.ndarray, np.ndarray]:
+    def _track_rate(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """The track's angular velocity per axis (deg/s) and its standard error, by least squares
         over the detections since the first probed one."""
         line = self.directions
         n, spread = line.count, line.spread()
         if n < 3 or spread <= 1e-12:
-            return np.zeros(2), np.full(2, np.inf)
-        slope = line.slope()
-        scatter = np.sqrt(line.residual_sum() / (n - 2))
-        sigma = np.maximum(scatter, self.measurement_sigma_deg)
-        return slope, sigma / math.sqrt(spread)
+            return (0.0, 0.0), (math.inf, math.inf)
+        root = math.sqrt(spread)
+        errors = tuple(
+            max(math.sqrt(residual / (n - 2)), self.measurement_sigma_deg) / root
+            for residual in line.residual_sum()
+        )
+        return line.slope(), errors
 
 
 def may_confirm(

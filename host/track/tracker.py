@@ -69,7 +69,7 @@ from foveacl.detect.detection import Detection
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.rig import CameraRig
 from foveacl.track.approach import fit_approach
-from foveacl.track.kalman import KalmanFilter, mahalanobis2_each
+from foveacl.track.kalman import KalmanBank
 from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
 from foveacl.track.relative_motion import (
@@ -98,15 +98,14 @@ _UNASSIGNABLE = 1e12
 
 
 class _Track:
-    """One track's filter, counts and recent sizes."""
+    """One track's row in the tracker's :class:`~foveacl.track.kalman.KalmanBank`, its counts
+    and recent sizes."""
 
     def __init__(
-        self, frame: int, time: float, position: np.ndarray, detection: Detection,
+        self, frame: int, time: float, row: int, position: np.ndarray, detection: Detection,
         size: float, params: TrackerParams, background_rate: BackgroundRate | None,
     ) -> None:  # fmt: skip
-        self.filter = KalmanFilter(
-            position, params.measurement_variance, params.initial_rate_sigma, params.process_noise
-        )
+        self.row = row
         self.first_frame = frame
         self.track_id = 0  # 0 while tentative
         self.hits = 0
@@ -139,7 +138,7 @@ class _Track:
         self, time: float, position: np.ndarray, detection: Detection, size: float,
         background_rate: BackgroundRate | None,
     ) -> None:  # fmt: skip
-        self.filter.update(position)
+        """A detection assigned to the track (its filter is updated by the tracker's bank)."""
         self._record(time, detection, size, position, background_rate)
 
     def miss(self) -> None:
@@ -176,6 +175,11 @@ class Tracker:
         self.fps = float(fps)
         self.params = params or TrackerParams()
         self._tracks: list[_Track] = []
+        self._filters = KalmanBank(
+            self.params.measurement_variance, self.params.initial_rate_sigma,
+            self.params.process_noise,
+        )  # fmt: skip
+        """One filter per track of ``_tracks``, at the track's ``row``."""
         self._last_frame = 0
         self._next_id = 1
         self._probed_backgrounds = False  # the detector reports its backgrounds' motion
@@ -249,7 +253,7 @@ class Tracker:
         """Gated minimum-cost pairs of ``tracks`` and the detections ``free`` (indices)."""
         if not tracks or not free:
             return []
-        cost = mahalanobis2_each([track.filter for track in tracks], positions[free])
+        cost = self._filters.mahalanobis2([track.row for track in tracks], positions[free])
         cost[cost > self.params.gate] = _UNASSIGNABLE
         rows, columns = linear_sum_assignment(cost)
         return [
@@ -260,8 +264,7 @@ class Tracker:
     def _step(self, frame: int, detections: list[Detection]) -> list[TrackReport]:
         """Predict, associate, update and age the tracks by one frame; report the confirmed ones."""
         time = frame / self.fps
-        for track in self._tracks:
-            track.filter.predict(1.0 / self.fps)
+        self._filters.predict(1.0 / self.fps)
         positions = self._directions(detections)
         rates = background_rates(detections, self.rig, self.fps, self.params)
         updated, free = self._associate(time, detections, positions, rates)
@@ -271,7 +274,14 @@ class Tracker:
                 track.miss()
             if self._survives(track, frame):
                 survivors.append(track)
-        survivors += [self._start(frame, time, detections[i], positions[i], rates[i]) for i in free]
+        self._filters.keep([track.row for track in survivors])
+        for row, track in enumerate(survivors):
+            track.row = row
+        rows = self._filters.add(positions[free])
+        survivors += [
+            self._start(frame, time, row, detections[i], positions[i], rates[i])
+            for row, i in zip(rows.tolist(), free, strict=True)
+        ]
         self._tracks = survivors
         confirmed = sorted((t for t in survivors if t.track_id), key=lambda t: t.track_id)
         return [self._report(track, frame, time) for track in confirmed]
@@ -299,11 +309,15 @@ class Tracker:
         confirmed = [t for t in self._tracks if t.track_id]
         tentative = [t for t in self._tracks if not t.track_id]
         for group in (confirmed, tentative):
-            for track, index in self._assign(group, positions, free):
+            pairs = self._assign(group, positions, free)
+            for track, index in pairs:
                 detection = detections[index]
                 track.hit(time, positions[index], detection, self._size(detection), rates[index])
                 updated.add(id(track))
                 free.remove(index)
+            self._filters.update(
+                [track.row for track, _ in pairs], positions[[index for _, index in pairs]]
+            )
         return updated, free
 
     def _survives(self, track: _Track, frame: int) -> bool:
@@ -328,13 +342,15 @@ class Tracker:
         self,
         frame: int,
         time: float,
+        row: int,
         detection: Detection,
         position: np.ndarray,
         background_rate: BackgroundRate | None,
     ) -> _Track:
-        """A new track at a detection that no track took; confirmed at once with 1-of-N."""
+        """A new track at a detection that no track took, its filter at ``row`` of the bank;
+        confirmed at once with 1-of-N."""
         track = _Track(
-            frame, time, position, detection, self._size(detection), self.params,
+            frame, time, row, position, detection, self._size(detection), self.params,
             background_rate,
         )  # fmt: skip
         if self.params.confirm_hits == 1:
@@ -355,7 +371,7 @@ class Tracker:
         fit = fit_approach(times, values, time, self.params.ttc_min_points)
         if not sizes:  # coasting past the window: the last size
             fit = fit._replace(angular_size=self._size(track.detection))
-        state = track.filter.state
+        state = self._filters.state[track.row]
         coasting = track.misses > 0
         detection = track.detection
         if coasting:
