@@ -257,9 +257,27 @@ def test_merging_boxes_follows_its_definition(seed: int) -> None:
     ]
     boxes = [[*c, float(rng.normal()), float(rng.random())] for c in corners]
     boxes += [[3000, 0, 3004, 4, 1.0, 0.5], [3010, 0, 3012, 2, -2.0, 0.1]]  # 6 apart: gap 6
+    # two boxes whose union reaches a third near neither of them: before them, and after them
+    corner = [
+        [4000, 0, 4002, 2, 1.0, 0.1],
+        [4004, 4, 4006, 6, 2.0, 0.2],
+        [4008, -3, 4009, -2, 3.0, 0.3],
+    ]
+    boxes += corner + [
+        [x0 + 20, y0, x1 + 20, *rest] for x0, y0, x1, *rest in corner[2:] + corner[:2]
+    ]
     merged = merge_boxes(boxes, 6.0)
     assert 40 < len(merged) < len(boxes)
     assert merged == merged_one_by_one(boxes, 6.0)
+    assert [4000, -3, 4009, 6, 3.0, 0.3] in merged  # the third joined the union
+    assert [4028, -3, 4029, -2, 3.0, 0.3] in merged  # came first: alone
+
+
+def test_merging_many_lone_boxes_keeps_them_and_their_order() -> None:
+    """A frame of lone objects (clutter far apart) comes out as it went in; no boxes, none."""
+    boxes = [[x, y, x + 3, y + 2, -float(x), 1.0] for x in range(0, 3000, 30) for y in (0, 100)]
+    assert merge_boxes(boxes, 4.0) == boxes
+    assert merge_boxes([], 4.0) == []
 
 
 def test_stacked_labelling_of_no_objects_is_empty() -> None:
