@@ -104,9 +104,15 @@ class TrackerParams:
         3 of 24 dev encounters fewer, for 6 fewer false tracks in 17,910 frames).
     min_growth : float
         Growth of ``ln|contrast|`` per second from which a track that holds its bearing with its
-        background is confirmed as approaching: 0.08, ``2 / tau`` for a time to collision ``tau``
-        of 25 s (the paper's 20 s of warning, and a margin); over the track's whole life it must
-        have grown by at least half that (:meth:`~foveacl.track.looming.Looming.lifelong_slope`).
+        background is confirmed as approaching: 0.10, ``2 / tau + 3.912 v / V`` for a time to
+        collision ``tau`` of 25 s (the paper's 20 s of warning, and a margin) at the paper's
+        closing speed ``v`` of 100 m/s through the default visibility ``V`` of 20 km (the
+        atmosphere's part, :mod:`~foveacl.track.looming`, 0.02); over the track's whole life it
+        must have grown by at least half that
+        (:meth:`~foveacl.track.looming.Looming.lifelong_slope`).  On dev, 0.08 (the same 25 s
+        without the atmosphere) confirmed 27 false tracks, 0.10 21, 0.12 (20 s) 17 and 0.14 14,
+        the same 9 intruders at the same ranges up to 0.12 and later at 0.14
+        (``bench/evaluation/dev-sweeps.md``).
     growth_sigmas : float
         Standard errors by which that growth must exceed 0: 7.  Every tentative track is tested
         every frame for up to ``max_pending_frames``, so a persistent cloudlet's growth, which
@@ -164,7 +170,7 @@ class TrackerParams:
     background_radius: float = 64.0
     growth_window_s: float = 8.0
     growth_min_hits: int = 40
-    min_growth: float = 0.08
+    min_growth: float = 0.10
     growth_sigmas: float = 7.0
     textured_growth_share: float = 0.5
     textured_growth_sigmas: float = math.inf
