@@ -25,7 +25,6 @@ class LineSums:
     """
 
     def __init__(self, channels: int) -> None:
-        self.channels = channels
         self.n = 0.0
         self.sum_t = 0.0
         self.sum_tt = 0.0
