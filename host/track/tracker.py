@@ -117,12 +117,14 @@ class _Track:
         )
         self.looming = Looming(params.growth_window_s)
         self.params = params
-        self._record(time, detection, size, position, background_rate)
+        self.hit(time, position, detection, size, background_rate)
 
-    def _record(
-        self, time: float, detection: Detection, size: float, position: np.ndarray,
+    def hit(
+        self, time: float, position: np.ndarray, detection: Detection, size: float,
         background_rate: BackgroundRate | None,
     ) -> None:  # fmt: skip
+        """A detection of the track, its first or one assigned to it (the tracker's bank
+        updates its filter)."""
         self.detection = detection
         self.hits += 1
         self.misses = 0
@@ -133,13 +135,6 @@ class _Track:
             time, (float(position[0]), float(position[1])), background_rate,
             cluttered(detection, self.params), textured(detection, self.params),
         )  # fmt: skip
-
-    def hit(
-        self, time: float, position: np.ndarray, detection: Detection, size: float,
-        background_rate: BackgroundRate | None,
-    ) -> None:  # fmt: skip
-        """A detection assigned to the track (its filter is updated by the tracker's bank)."""
-        self._record(time, detection, size, position, background_rate)
 
     def miss(self) -> None:
         self.misses += 1
