@@ -281,6 +281,30 @@ def test_coasting_keeps_the_id_through_max_coast_frames_and_no_longer(rng, missi
     assert ids == ({1} if missing <= params.max_coast else {1, 2})
 
 
+@pytest.mark.parametrize("edge", ["left", "right", "bottom"])
+def test_a_track_predicted_out_of_the_frame_ends_instead_of_coasting(rng, edge):
+    """A target that leaves the view (a bird crossing out): its track coasts while its
+    prediction is in the frame and ends at the first frame it is not; no report lies outside."""
+    width, height = RIG.mosaic_width, RIG.mosaic_height
+    start, velocity = {
+        "left": ((60.0, 500.0), (-4.0, 0.5)),
+        "right": ((width - 80.0, 300.0), (4.0, 0.0)),
+        "bottom": ((400.0, height - 80.0), (1.0, 4.0)),
+    }[edge]
+    _truth, measured = straight(rng, 60, start, velocity, noise_px=0.2)
+    tracker, seen, last_inside = Tracker(RIG, FPS), [], 0
+    for frame, (x, y) in enumerate(measured, start=1):
+        inside = -0.5 <= x < width - 0.5 and -0.5 <= y < height - 0.5
+        last_inside = frame if inside else last_inside
+        reports = tracker.update(frame, [detection(x, y)] if inside else [])
+        seen += [(frame, r.x, r.y, r.coasting) for r in reports]
+    assert seen and last_inside < 40  # confirmed, and out of the frame well before the end
+    assert all(-0.5 <= x < width - 0.5 and -0.5 <= y < height - 0.5 for _, x, y, _ in seen)
+    assert max(frame for frame, *_ in seen) <= last_inside + 1  # not 10 frames of coasting
+    coasted = [frame for frame, *_, coasting in seen if coasting]
+    assert len(coasted) <= 1
+
+
 def test_skipped_frame_numbers_are_frames_without_detections(rng):
     _truth, measured = straight(rng, 60, (200, 500), (2.0, 1.0))
     stepped, skipping = Tracker(RIG, FPS), Tracker(RIG, FPS)

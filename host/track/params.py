@@ -44,7 +44,8 @@ class TrackerParams:
         target detected in two thirds of the frames, yet random clutter almost never.
     max_coast : int
         Consecutive frames without a detection that a confirmed track survives: 10 frames, 0.5 s
-        at 20 Hz, carries an aircraft across a cloud edge.
+        at 20 Hz, carries an aircraft across a cloud edge.  A track predicted out of the rig's
+        frame ends at once.
     gate : float
         Largest squared Mahalanobis distance of a detection from a track's prediction: 9.21 is the
         99% point of the chi-square distribution with 2 degrees of freedom.

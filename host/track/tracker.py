@@ -35,7 +35,8 @@ once it also shows the evidence of :func:`~foveacl.track.relative_motion.may_con
 against its background, or growth (looming); until then it waits, up to ``max_pending_frames``,
 while it keeps ``confirm_hits`` detections in every ``confirm_window`` frames.  A confirmed track
 coasts through up to ``max_coast`` consecutive frames without a detection and ends at the next
-one.  A frame number skipped in :meth:`Tracker.update` is a frame without detections.
+one, or once predicted out of the rig's frame (a bird leaving the view is not reported beyond
+its edge).  A frame number skipped in :meth:`Tracker.update` is a frame without detections.
 
 Time to collision: at a constant closing speed ``v`` an object of size ``L`` at range ``R`` spans
 ``theta ~ L / R``, so ``1 / theta = (R0 - v t) / L`` is linear in time and the time to collision
@@ -168,13 +169,11 @@ class Tracker:
             raise InputTypeError(f"params: expected TrackerParams, got {type(params).__name__}")
         self.rig = rig
         self.fps = float(fps)
-        self.params = params or TrackerParams()
+        self.params = own = params or TrackerParams()
         self._tracks: list[_Track] = []
         self._filters = KalmanBank(
-            self.params.measurement_variance, self.params.initial_rate_sigma,
-            self.params.process_noise,
-        )  # fmt: skip
-        """One filter per track of ``_tracks``, at the track's ``row``."""
+            own.measurement_variance, own.initial_rate_sigma, own.process_noise
+        )
         self._last_frame = 0
         self._next_id = 1
         self._probed_backgrounds = False  # the detector reports its backgrounds' motion
@@ -320,7 +319,7 @@ class Tracker:
         and motion against its background or growth."""
         params = self.params
         if track.track_id:
-            return track.misses <= params.max_coast
+            return track.misses <= params.max_coast and (not track.misses or self._in_view(track))
         age = frame - track.first_frame + 1
         if age <= params.confirm_window:
             if track.hits + params.confirm_window - age < params.confirm_hits:
@@ -332,6 +331,11 @@ class Tracker:
         ):
             self._confirm(track)
         return True
+
+    def _in_view(self, track: _Track) -> bool:
+        """Whether ``track``'s predicted direction lies in the rig's frame."""
+        x, y = self.rig.to_pixels(*self._filters.state[track.row, :2])
+        return -0.5 <= x < self.rig.mosaic_width - 0.5 and -0.5 <= y < self.rig.mosaic_height - 0.5
 
     def _start(
         self,
