@@ -92,11 +92,10 @@ class KalmanBank:
             axis=1,
         )
 
-    def innovation_variance(self, rows: np.ndarray | None = None) -> np.ndarray:
-        """``s`` per axis, deg^2, of the next measurement's innovation of ``rows`` (all when
-        None)."""
-        blocks = self.blocks if rows is None else self.blocks[np.asarray(rows, np.intp)]
-        return blocks[:, 0] + self.measurement_variance
+    def innovation_variance(self, rows: np.ndarray) -> np.ndarray:
+        """``s`` per axis, deg^2, of the next measurement's innovation of the filters of
+        ``rows``."""
+        return self.blocks[np.asarray(rows, np.intp), 0] + self.measurement_variance
 
     def mahalanobis2(self, rows: np.ndarray, positions: np.ndarray) -> np.ndarray:
         """Squared Mahalanobis distances ``(len(rows), m)`` of measured directions ``(m, 2)``
@@ -127,7 +126,7 @@ class KalmanBank:
             [
                 kept * kept * p + k * k * r,
                 kept * (c - gain_rate * p) + k * gain_rate * r,
-                v - 2 * gain_rate * c + gain_rate * gain_rate * (p + r),
+                v - 2 * gain_rate * c + gain_rate * gain_rate * s,
             ],
             axis=1,
         )
