@@ -89,7 +89,9 @@ class TrackerParams:
         the parallax of the own aircraft's flight, as a crossing aircraft would.  On dev, 0 took
         5 false tracks of 34 and no intruder; but the demo's head-on intruder over drifting
         cumulus (the plain renderer) is confirmed by its motion against the camera at 2,490 m,
-        and with 0 only at 1,010 m (``bench/evaluation/dev-sweeps.md``).
+        and with 0 only at 1,010 m (``bench/evaluation/dev-sweeps.md``).  Most of the tracks it
+        took off on dev turned out to be on crossing birds and distant aircraft, counted false
+        for their coasting past the frame's edge, which now ends a track.
     background_radius : float
         A detection whose own background is flat takes the background motion of the textured
         ones within this many pixels in its frame (a wisp beside its cloud), 64 by default.
