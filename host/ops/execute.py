@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+from foveacl.ops.chained_call import chained_call
 from foveacl.ops.pe_signature import pe_arguments, pe_defines
 from foveacl.ops.registry import ProcessingElement
 from foveacl.ops.repeated_call import remember, remembered
@@ -84,8 +85,9 @@ def apply(
 ) -> object:
     """The op API's call of one PE: operands checked and placed, the target made, the PE run.
 
-    A plain call on batches into ``out`` that repeats the last call into ``out`` skips all of it
-    and enqueues the kernel bound to that call (:mod:`foveacl.ops.repeated_call`).
+    Two plain calls on batches skip most of it: ``x = op(x)`` makes its target from the pool and
+    enqueues (:mod:`foveacl.ops.chained_call`), and a call into ``out`` that repeats the last call
+    into ``out`` enqueues the kernel bound to that call (:mod:`foveacl.ops.repeated_call`).
 
     Parameters
     ----------
@@ -102,7 +104,12 @@ def apply(
     numpy.ndarray or batch, and Flags when ``flags`` is set
     """
     sources = tuple(operands.values())
-    plain = out is not None and not flags and active is None and device is None
+    plain = not flags and active is None and device is None
+    if plain and out is None:
+        fresh = chained_call(element, sources, immediate)
+        if fresh is not None:
+            return fresh
+    plain = plain and out is not None
     if plain:
         call = remembered(element, sources, out, immediate)
         if call is not None:

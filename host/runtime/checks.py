@@ -111,6 +111,8 @@ def whole_number(name: str, value: object, minimum: int, maximum: int | None = N
     InputValueError
         Outside the range.
     """
+    if type(value) is int and value >= minimum and (maximum is None or value <= maximum):
+        return value  # the common case, without building the message
     expected = f"{name}: expected an integer >= {minimum}"
     expected += "" if maximum is None else f" and <= {maximum}"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (Integral, np.integer)):
