@@ -29,9 +29,12 @@ def render_api(path: Path) -> list[str]:
     """Markdown lines of the section; none without the runs."""
     entries = [e for e in json.loads(path.read_text())["benchmarks"]]
     forms = {
-        (e["extra_info"]["op"], e["extra_info"]["device"], e["extra_info"]["form"]): _per_unit(e)
+        (e["extra_info"]["op"], e["extra_info"]["device"], form): e["extra_info"][f"{form}_seconds"]
+        / e["extra_info"]["foveas"]
+        * 1e9
         for e in entries
-        if e["extra_info"]["kind"] == "api-form"
+        if e["extra_info"]["kind"] == "api-forms"
+        for form in ("out", "chained")
     }
     if not forms:
         return []
@@ -41,14 +44,17 @@ def render_api(path: Path) -> list[str]:
         if e["extra_info"]["kind"] == "api-anchor"
     }
     calls = {
-        (e["extra_info"]["op"], e["extra_info"]["form"]): _per_unit(e)
+        (e["extra_info"]["op"], form): e["extra_info"][f"{form}_seconds"]
+        / e["extra_info"]["calls"]
+        * 1e9
         for e in entries
-        if e["extra_info"]["kind"] == "api-call"
+        if e["extra_info"]["kind"] == "api-calls"
+        for form in ("bare", "op")
     }
     names = {
         e["extra_info"]["device"]: e["extra_info"]["device_name"]
         for e in entries
-        if e["extra_info"]["kind"] == "api-form"
+        if e["extra_info"]["kind"] == "api-forms"
     }
     ops = sorted({op for op, _device, _form in forms})
     devices = list(names)
@@ -57,8 +63,9 @@ def render_api(path: Path) -> list[str]:
         "## The op API as users call it: 256 foveas of 128x128, and one",
         "",
         "`bench/test_api_bench.py`, one run: ns per fovea, best of 15 rounds of 16 launches "
-        "waited once; the chained form makes a fresh result a call (from the queue's memory "
-        f"pool), the `out=` form writes one batch. Devices: "
+        "waited once, both forms in every round (their order alternating); the chained form "
+        "makes a fresh result a call (from the queue's memory pool), the `out=` form writes one "
+        "batch. Devices: "
         f"{'; '.join(f'`{d}` {n}' for d, n in names.items())}.",
         "",
         "| op | device | `op(x, out=y)` | `x = op(x)` | chained / out= |",
@@ -100,9 +107,10 @@ def render_api(path: Path) -> list[str]:
     if calls:
         lines += [
             "",
-            "One fovea a call, rounds of 512 back-to-back calls waited once (us a call): the op "
-            "API on device-resident batches with `out=` against a bare pyopencl enqueue of the "
-            "same kernel, a cached `cl.Kernel` whose arguments were set once:",
+            "One fovea a call, rounds of 512 back-to-back calls waited once, both in every round "
+            "(us a call): the op API on device-resident batches with `out=` against a bare "
+            "pyopencl enqueue of the same kernel, a cached `cl.Kernel` whose arguments were set "
+            "once:",
             "",
             "| op | bare enqueue | op API | op API / bare |",
             "|---|---:|---:|---:|",

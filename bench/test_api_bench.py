@@ -3,8 +3,8 @@
 Two ops, binary erode 3x3 and gray 3x3 mean, on the 256 sample foveas (128x128):
 
 - the two forms at batch 256: ``op(x, out=y)`` and the chained ``x = op(x)`` (a fresh result a
-  call, from the device's memory pool), rounds of launches waited once, on each CPU runtime
-  installed (PoCL; with ``foveacl[intel]`` Intel's CPU runtime too);
+  call, from the device's memory pool), rounds of launches waited once, both forms in every round,
+  on each CPU runtime installed (PoCL; with ``foveacl[intel]`` Intel's CPU runtime too);
 - the host overhead of a call: one op on one fovea through the op API (device-resident batches,
   ``out=``) against a bare pyopencl enqueue of the same kernel, a cached ``cl.Kernel`` whose
   arguments were set once, both in rounds of back-to-back calls waited once (the op API's calls
@@ -22,7 +22,9 @@ from __future__ import annotations
 import functools
 import os
 import tempfile
+import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import cv2
@@ -188,9 +190,28 @@ def _operands(op: str, count: int, spec: str) -> tuple[BinaryBatch | GrayBatch, 
     return _batch(op, count, device), _batch(op, count, device)
 
 
+def _interleaved(benchmark, runs: dict[str, Callable[[], None]]) -> dict[str, float]:
+    """Best seconds of each of ``runs``, all of them in every round, their order alternating: the
+    ratios of these are taken under the same load (separate tests, minutes apart on a shared
+    machine, gave 0.7x to 1.4x for the same code).  The warm-up round is left out."""
+    seconds: dict[str, list[float]] = {name: [] for name in runs}
+    order = list(runs.items())
+
+    def every_run():
+        for name, run in order:
+            start = time.perf_counter()
+            run()
+            seconds[name].append(time.perf_counter() - start)
+        order.reverse()
+
+    benchmark.pedantic(every_run, rounds=ROUNDS, warmup_rounds=1)
+    return {f"{name}_seconds": min(times[1:]) for name, times in seconds.items()}
+
+
 @pytest.mark.parametrize("op", OPS)
-def test_one_fovea_bare_enqueue(benchmark, op):
-    """The anchor of the call overhead: the op's kernel, cached, its arguments set once."""
+def test_one_fovea_call_against_a_bare_enqueue(benchmark, op):
+    """The op API's call on device-resident batches with ``out=``, and its anchor: the op's
+    kernel, cached, its arguments set once, enqueued bare."""
     device = open_device(FORM_DEVICES[0])
     source, target = _operands(op, 1, FORM_DEVICES[0])
     element = REGISTRY[op]
@@ -200,37 +221,26 @@ def test_one_fovea_bare_enqueue(benchmark, op):
     )
     width = device.kernels.work_group_width(kernel)
     queue = device.queue
+    call = _API[op]
 
-    def round_of_calls():
+    def bare():
         for _ in range(CALLS):
             cl.enqueue_nd_range_kernel(queue, kernel, (width,), (width,))
         queue.finish()
 
-    benchmark.group = f"api call {op}"
-    benchmark.extra_info.update(kind="api-call", op=op, form="bare", calls=CALLS)
-    benchmark.pedantic(round_of_calls, rounds=ROUNDS, warmup_rounds=1)
-
-
-@pytest.mark.parametrize("op", OPS)
-def test_one_fovea_op_call(benchmark, op):
-    device = open_device(FORM_DEVICES[0])
-    source, target = _operands(op, 1, FORM_DEVICES[0])
-    call = _API[op]
-
-    def round_of_calls():
+    def op_call():
         for _ in range(CALLS):
             call(source, out=target)
         device.finish()
 
     benchmark.group = f"api call {op}"
-    benchmark.extra_info.update(kind="api-call", op=op, form="op", calls=CALLS)
-    benchmark.pedantic(round_of_calls, rounds=ROUNDS, warmup_rounds=1)
+    best = _interleaved(benchmark, {"bare": bare, "op": op_call})
+    benchmark.extra_info.update(kind="api-calls", op=op, calls=CALLS, **best)
 
 
 @pytest.mark.parametrize("spec", FORM_DEVICES)
-@pytest.mark.parametrize("form", ["out", "chained"])
 @pytest.mark.parametrize("op", OPS)
-def test_form_at_batch_256(benchmark, op, form, spec):
+def test_forms_at_batch_256(benchmark, op, spec):
     device = open_device(spec)
     source, target = _operands(op, BATCH, spec)
     call = _API[op]
@@ -247,8 +257,8 @@ def test_form_at_batch_256(benchmark, op, form, spec):
         device.finish()
 
     benchmark.group = f"api forms {op} {spec}"
+    best = _interleaved(benchmark, {"out": out_form, "chained": chained})
     benchmark.extra_info.update(
-        kind="api-form", op=op, form=form, device=spec, device_name=device.name,
-        foveas=BATCH * LAUNCHES,
+        kind="api-forms", op=op, device=spec, device_name=device.name, foveas=BATCH * LAUNCHES,
+        **best,
     )  # fmt: skip
-    benchmark.pedantic(out_form if form == "out" else chained, rounds=ROUNDS, warmup_rounds=1)

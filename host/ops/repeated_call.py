@@ -47,8 +47,9 @@ class RepeatedCall:
         The queue the call ran on (the operands' device).
     kernel : pyopencl.Kernel or None
         Built on the first repeat, its arguments set once; None before.
-    width : int
-        Work-items per work-group of ``kernel``.
+    sizes : tuple of tuple of int
+        The global and local sizes of ``kernel``'s launch: one work-group of its width a fovea of
+        the target (whose count never changes).
     foreign : bool
         Some operand's memory is not from ``unit``'s own pool, so each launch must
         :meth:`~foveacl.runtime.device.DeviceContext.hold` it.
@@ -59,7 +60,7 @@ class RepeatedCall:
     immediate: object
     unit: DeviceContext
     kernel: cl.Kernel | None = None
-    width: int = 1
+    sizes: tuple[tuple[int], tuple[int]] = ((1,), (1,))
     foreign: bool = False
 
     def matches(
@@ -77,9 +78,7 @@ class RepeatedCall:
     def run(self, target: Batch) -> Batch:
         """Enqueue the bound kernel into ``target`` (not released: checked by the caller)."""
         unit = self.unit
-        event = cl.enqueue_nd_range_kernel(
-            unit.queue, self.kernel, (target.count * self.width,), (self.width,)
-        )
+        event = cl.enqueue_nd_range_kernel(unit.queue, self.kernel, *self.sizes)
         if self.foreign:
             unit.hold(*(source.buffer for source in self.sources), target.buffer)
         unit.log_launch(self.element.kernel, event)
@@ -119,6 +118,7 @@ def remember(
     )
     *buffers, value = pe_arguments(sources, target, unit.unused_flags_buffer, immediate)
     kernel.set_args(*buffers, scalar_arg(value))
-    previous.width = unit.kernels.work_group_width(kernel)
+    width = unit.kernels.work_group_width(kernel)
+    previous.sizes = ((target.count * width,), (width,))
     previous.foreign = any(getattr(b, "home_queue", None) is not unit.queue for b in buffers)
     previous.kernel = kernel  # last: a record with a kernel is complete
