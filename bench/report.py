@@ -126,12 +126,16 @@ PREPROCESSOR_AIM_MPX = 1_000.0
 
 
 def render_preprocessor(path: Path) -> list[str]:
-    """The preprocessor section: Mpx/s of the whole chain beside OpenCV and the FPGA."""
+    """The preprocessor section: Mpx/s of the whole chain beside OpenCV, the FPGA and the memory
+    floor."""
     times: dict[tuple[str, str], tuple[float, int]] = {}
+    floors: dict[tuple[str, str], dict] = {}
     for entry in json.loads(path.read_text())["benchmarks"]:
         info = entry["extra_info"]
         if info["kind"] == "preproc":
             times[info["frame"], info["chain"]] = (entry["stats"]["min"], info["pixels"])
+        elif info["kind"] == "preproc-floor":
+            floors[info["frame"], info["copy"]] = info
     if not times:
         return []
     lines = [
@@ -164,7 +168,38 @@ def render_preprocessor(path: Path) -> list[str]:
             f"**{_verdict(rate, aim, at_least=True)}**; {ours / theirs:.2f}x the OpenCV chain's "
             f"time, target <= 2x: **{_verdict(ours / theirs, 2.0)}**"
         )
-    return [*lines, "", "Targets:", "", *targets]
+    return [*lines, *_preprocessor_floor(times, floors), "", "Targets:", "", *targets]
+
+
+def _preprocessor_floor(
+    times: dict[tuple[str, str], tuple[float, int]], floors: dict[tuple[str, str], dict]
+) -> list[str]:
+    """The memory floor beside the chain: the bytes a pixel it must move at least, at the copy
+    bandwidths measured in the same run."""
+    if not floors:
+        return []
+    lines = [
+        "",
+        "The memory floor, same run: the bytes a pixel the chain must move at least (the "
+        "upload's read and write, one read by the sweep, the packed candidates written and read "
+        "back, the foveas read and written by the DMA; `chain_bytes` in "
+        "`bench/test_preprocess_bench.py`), at the bandwidth of a copy of the frame's bytes "
+        "(NumPy) and of its frame memory (clEnqueueCopyBuffer), each counted as its read and "
+        "write. The share is the chain's rate over the floor's.",
+        "",
+        "| frame | bytes a pixel | copy | GB/s | floor Mpx/s | foveacl's share of the floor |",
+        "|---|---:|---|---:|---:|---:|",
+    ]
+    for frame, copy in sorted(floors):
+        info = floors[frame, copy]
+        ours, pixels = times.get((frame, "foveacl"), (float("nan"), 1))
+        floor = info["floor_mpx_per_second"]
+        lines.append(
+            f"| {frame} | {info['bytes_per_pixel']:.2f} | {copy} | "
+            f"{info['bytes_per_second'] / 1e9:.1f} | {floor:,.0f} | "
+            f"{pixels / ours / 1e6 / floor:.0%} |"
+        )
+    return lines
 
 
 PAPER_FPS = 20.0
