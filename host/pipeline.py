@@ -236,22 +236,15 @@ def detect_sequence(
         The device does not open (see :func:`check_detector`).
     """
     source = images if isinstance(images, FrameSource) else open_frames(images, fps)
-    check_detector(detector, params, device)  # before the first frame is read
     pipeline: Pipeline | None = None
     rows: list[tuple[float, ...]] = []
     reports: list[TrackReport] = []
     frames = detections = 0
     seconds = 0.0
-    for number, image in source:
-        start = time.perf_counter()
-        if pipeline is None:
-            height, width = image.shape
-            pipeline = Pipeline(
-                width, height, detector=detector, params=params, device=device, rig=rig,
-                fps=source.fps,
-            )  # fmt: skip
-        result = pipeline.process(number, image)
-        seconds += time.perf_counter() - start
+    processed = _processed(source, detector=detector, params=params, device=device, rig=rig)
+    for number, image, current, result, spent in processed:
+        pipeline = current  # made on the first frame: its stage times and soft core go out
+        seconds += spent
         frames += 1
         detections += len(result.detections)
         if keep:
@@ -323,14 +316,38 @@ def stage_records(
     frames the source skips (counted in its ``skipped``) yield nothing.
     """
     source = images if isinstance(images, FrameSource) else open_frames(images, fps)
-    check_detector("foveacl", params, device)
+    processed = _processed(
+        source, detector="foveacl", params=params, device=device, rig=rig, record_stages=True
+    )
+    for number, _image, pipeline, result, _seconds in processed:
+        yield number, pipeline.detector.last_stages, result.tracks
+
+
+def _processed(
+    source: FrameSource,
+    *,
+    detector: str,
+    params: Mapping[str, object] | None,
+    device: str | None,
+    rig: CameraRig | None,
+    record_stages: bool = False,
+) -> Iterator[tuple[int, np.ndarray, Pipeline, FrameResult, float]]:
+    """Every frame of ``source`` through one pipeline, made on the first frame (its size): per
+    frame its number, image, the pipeline, its result and the wall seconds of making the
+    pipeline (first frame) and processing the frame, the source's reading left out.
+
+    The detector and parameters are checked (:func:`check_detector`) before the first frame is
+    read.
+    """
+    check_detector(detector, params, device)
     pipeline: Pipeline | None = None
     for number, image in source:
+        start = time.perf_counter()
         if pipeline is None:
             height, width = image.shape
             pipeline = Pipeline(
-                width, height, params=params, device=device, rig=rig, fps=source.fps,
-                record_stages=True,
+                width, height, detector=detector, params=params, device=device, rig=rig,
+                fps=source.fps, record_stages=record_stages,
             )  # fmt: skip
         result = pipeline.process(number, image)
-        yield number, pipeline.detector.last_stages, result.tracks
+        yield number, image, pipeline, result, time.perf_counter() - start
