@@ -82,6 +82,7 @@ def test_every_mode_gives_the_same_bits_and_flags(program):
                 )
         np.testing.assert_array_equal(other_report.skipped, first_report.skipped)
         assert runs_per_instruction(other_report) == runs_per_instruction(first_report)
+        assert other_report.fpga_seconds() == pytest.approx(first_report.fpga_seconds())
 
 
 @pytest.mark.parametrize("mode", MODES)

@@ -74,7 +74,7 @@ def run_fused(
     report.fused_memory = plan.describe()
     _check_outcomes(outcome_out, max_loop_iterations)
     report.skipped = outcome_out == OUTCOME_SKIPPED
-    _account(report, program, words_out, runs_out, model)
+    _account(report, plan, words_out, runs_out, model)
     return report
 
 
@@ -95,20 +95,22 @@ def _check_outcomes(outcome: np.ndarray, max_loop_iterations: int) -> None:
 
 def _account(
     report: RunReport,
-    program: list[Instruction],
+    plan: FusedPlan,
     status_words: np.ndarray,
     runs: np.ndarray,
     model: FpgaModel,
 ) -> None:
-    """The report's flags and executed steps from the interpreter's status words and run counts."""
+    """The report's flags and executed steps from the interpreter's status words and run counts.
+
+    A binary slot's flags are its final status words, so each written slot is decoded once; the
+    steps and slots come from the plan, worked out once a program.
+    """
+    for slot in plan.binary_targets:
+        report.flags[slot] = Flags.from_words(status_words[int(slot[1:])])
     fovea_runs, issue_counts = runs.sum(axis=0).tolist(), runs.max(axis=0).tolist()
-    for index, instruction in enumerate(program):
-        unit = instruction.op.unit
-        if unit == "control":  # decided by the soft core, not a unit's op
-            continue
-        slot = instruction.target_slot()
-        if slot.startswith("b"):
-            report.flags[slot] = Flags.from_words(status_words[int(slot[1:])])
+    issue_seconds = model.issue_seconds
+    op_seconds = {unit: model.op_seconds(unit) for unit in {unit for _, unit in plan.unit_steps}}
+    for index, unit in plan.unit_steps:
         foveas, issues = fovea_runs[index], issue_counts[index]
-        fpga_ns = (foveas * model.op_seconds(unit) + issues * model.issue_seconds) * 1e9
-        report.steps.append(Executed(index, instruction, foveas, fpga_ns))
+        fpga_ns = (foveas * op_seconds[unit] + issues * issue_seconds) * 1e9
+        report.steps.append(Executed(index, plan.instructions[index], foveas, fpga_ns))

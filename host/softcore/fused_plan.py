@@ -90,6 +90,21 @@ class FusedPlan:
         return np.array(encode(list(self.instructions)), np.uint64)
 
     @functools.cached_property
+    def unit_steps(self) -> tuple[tuple[int, str], ...]:
+        """``(index, unit)`` of each instruction a unit runs (control is the soft core's own)."""
+        return tuple(
+            (index, i.op.unit)
+            for index, i in enumerate(self.instructions)
+            if i.op.unit != "control"
+        )
+
+    @functools.cached_property
+    def binary_targets(self) -> tuple[str, ...]:
+        """The binary slots the program writes, in the order of their first write."""
+        targets = (self.instructions[index].target_slot() for index, _ in self.unit_steps)
+        return tuple(dict.fromkeys(slot for slot in targets if slot.startswith("b")))
+
+    @functools.cached_property
     def _source(self) -> str:
         files = sorted({i.op.kernel_file for i in self.instructions if i.op.kernel_file})
         locals_ = [s for s in self.slots if s in self.local]
