@@ -4,6 +4,8 @@ beside their targets, and a failed run leaves the earlier files as they were (is
 from __future__ import annotations
 
 import json
+import os
+import signal
 
 import cv2
 import numpy as np
@@ -12,6 +14,7 @@ import pytest
 from foveacl import InputValueError
 from foveacl.cli import main
 from foveacl.cli.detect_report import EvenSample
+from foveacl.io import outputs as outputs_module
 from foveacl.io.outputs import Outputs
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
@@ -235,3 +238,26 @@ def test_the_contact_sheet_sample_is_even_and_bounded():
     assert len(picked) == 24 and picked[0] == 0
     gaps = np.diff(picked)
     assert gaps.max() <= 2 * gaps.min() and picked[-1] > 9_000
+
+
+def test_a_signal_during_a_commit_takes_effect_once_it_is_done(tmp_path, monkeypatch):
+    target = tmp_path / "report"
+    target.mkdir()
+    (target / "index.json").write_text("earlier")
+    outputs = Outputs()
+    staged = outputs.folder("--out", target, marker="index.json")
+    (staged.temporary / "index.json").write_text("new")
+    replace, signalled = os.replace, []
+
+    def replace_then_signal(source, destination):  # SIGINT between the whole folder's renames
+        replace(source, destination)
+        if not signalled:
+            signalled.append(destination)
+            signal.raise_signal(signal.SIGINT)
+
+    monkeypatch.setattr(outputs_module.os, "replace", replace_then_signal)
+    with pytest.raises(KeyboardInterrupt):
+        outputs.commit()
+    assert signalled, "the commit renamed nothing"
+    assert (target / "index.json").read_text() == "new"
+    assert [p.name for p in tmp_path.iterdir()] == ["report"]

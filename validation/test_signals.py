@@ -1,7 +1,7 @@
 """Interrupts: SIGINT and SIGTERM stop ``detect`` after the current frame and keep what the
-frames done give; ``evaluate`` takes its workers down with it; SIGKILL never leaves a half-written
-file at a final path (issue 13).  Every command runs in a session of its own, which the test
-ends whatever happens."""
+frames done give; ``evaluate`` takes its workers down with it, and ``simulate --suite`` too,
+keeping the sequences done; SIGKILL never leaves a half-written file at a final path (issue 13).
+Every command runs in a session of its own, which the test ends whatever happens."""
 
 from __future__ import annotations
 
@@ -229,3 +229,37 @@ def test_evaluate_takes_its_workers_down_and_keeps_the_earlier_report(
     assert own_stderr(err) == f"foveacl: evaluate: stopped by {name} before it finished\n"
     assert {p: p.read_bytes() for p in report.rglob("*") if p.is_file()} == files
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report", "results"]
+
+
+@pytest.mark.parametrize(
+    "signum, status, to_group",
+    [(signal.SIGTERM, 143, False), (signal.SIGINT, 130, True)],
+    ids=["SIGTERM to the command", "Ctrl-C to the terminal's group"],
+)
+def test_a_stopped_suite_render_keeps_the_sequences_done_whole_and_nothing_partial(
+    tmp_path, signum, status, to_group
+):
+    out = tmp_path / "suite"
+    process = start(["simulate", "--suite", "standard", "--workers", "2", "--out", str(out),
+                     "--width", "96", "--height", "96", "--frames", "250"], tmp_path)  # fmt: skip
+    try:
+        wait_for(lambda: out.is_dir() and any(out.glob("*/meta.json")))
+        done_then = len(list(out.glob("*/meta.json")))
+        if to_group:
+            os.killpg(process.pid, signum)  # the workers get it too, as from a terminal
+        else:
+            process.send_signal(signum)
+        _out, err = process.communicate(timeout=60)
+        wait_for(lambda: in_session(process.pid) == [], seconds=20)  # the workers ended with it
+    finally:
+        end_session(process)
+    assert process.returncode == status, err
+    name = signal.Signals(signum).name
+    assert own_stderr(err) == f"foveacl: simulate: stopped by {name} before it finished\n"
+    done = sorted(out.iterdir())
+    assert all(not folder.name.startswith(".") for folder in done), "a staged render was left"
+    # the renders under way were ended, not waited for (the one finishing beside it may land)
+    assert done_then <= len(done) <= done_then + 1
+    for folder in done:
+        meta = json.loads((folder / "meta.json").read_text())
+        assert len(list((folder / "img").iterdir())) == len(meta["frames"]) == 250

@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 from foveacl.cli import main
+from foveacl.errors import InputValueError
+from foveacl.sim import sequence
 from foveacl.sim.geometry import GEOMETRIES, Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 from foveacl.sim.sky import SKIES
@@ -85,6 +87,56 @@ def test_every_sky_renders(sky, tmp_path):
                     terrain=True, jpeg_quality=80), tmp_path)  # fmt: skip
     image = cv2.imread(str(tmp_path / "img" / "000001.png"), cv2.IMREAD_GRAYSCALE)
     assert image.shape == (240, 200) and 20 < image.mean() < 250
+
+
+def tiny(frames: int, seed: int = 7) -> Scenario:
+    return Scenario(Encounter("headon", 1500), "cumulus", seed=seed, camera=SMALL, frames=frames)
+
+
+def files(folder) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def test_a_render_replaces_an_earlier_one_whole(tmp_path):
+    out = tmp_path / "run"
+    render(tiny(frames=5), out)
+    render(tiny(frames=2, seed=8), out)
+    fresh = tmp_path / "fresh"
+    render(tiny(frames=2, seed=8), fresh)
+    assert files(out) == files(fresh)  # no frame of the longer render left among the new ones
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fresh", "run"]
+
+
+def test_a_failed_render_leaves_the_earlier_folder_as_it_was(tmp_path, monkeypatch):
+    out = tmp_path / "run"
+    render(tiny(frames=3), out)
+    earlier = files(out)
+    written, imwrite = [], cv2.imwrite
+
+    def write_then_fail(path, image, *args):  # the first frame written, then the disk is full
+        if written:
+            raise OSError("disk full")
+        written.append(path)
+        return imwrite(path, image, *args)
+
+    monkeypatch.setattr(sequence.cv2, "imwrite", write_then_fail)
+    with pytest.raises(OSError, match="disk full"):
+        render(tiny(frames=3, seed=8), out)
+    assert files(out) == earlier
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]  # nothing staged left beside it
+
+
+def test_a_render_never_replaces_a_folder_of_other_files(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(InputValueError, match=r"a folder of other files \(no meta.json\)"):
+        render(tiny(frames=1), tmp_path)
+    assert files(tmp_path) == {"notes.txt": b"mine"}
+    suite = tmp_path / "suite"
+    (suite / "headon-overcast").mkdir(parents=True)  # the standard suite's 4th sequence
+    (suite / "headon-overcast" / "notes.txt").write_text("mine")
+    with pytest.raises(InputValueError, match="headon-overcast: a folder of other files"):
+        render_suite("standard", suite, camera=Camera(96, 96, 0.25), frames=1)
+    assert files(suite) == {"headon-overcast/notes.txt": b"mine"}  # checked before any render
 
 
 def test_the_standard_suite(tmp_path):

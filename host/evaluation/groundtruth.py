@@ -38,8 +38,8 @@ def discover(path: str | Path) -> list[GroundTruth]:
     """Every sequence under ``path``, sorted by name.
 
     ``path`` is one sequence folder (it holds ``meta.json``, ``gt/`` or ``img/``), a folder of
-    such folders, an AOT folder (``groundtruth.json`` in it or in its ``ImageSets/``), or a
-    folder of AOT part folders.
+    such folders (hidden ones left out), an AOT folder (``groundtruth.json`` in it or in its
+    ``ImageSets/``), or a folder of AOT part folders.
 
     Raises
     ------
@@ -55,7 +55,8 @@ def discover(path: str | Path) -> list[GroundTruth]:
     if _is_sequence(root):
         return [load_sequence(root)]
     truth = []
-    for child in sorted(child for child in root.iterdir() if child.is_dir()):
+    # hidden folders left out: a render's staged .NAME.XXXXXXXX.partial among them
+    for child in sorted(c for c in root.iterdir() if c.is_dir() and not c.name.startswith(".")):
         if _aot_file(child) is not None:
             truth += load_aot(_aot_file(child))
         elif _is_sequence(child):

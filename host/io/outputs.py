@@ -8,7 +8,8 @@ its suffix, so that a video writer picks the container from it).  The work write
 paths.  :meth:`Outputs.commit` renames them onto their targets when the work is done or was
 stopped cleanly; :meth:`Outputs.abort`, and any exception that leaves the ``with`` block, removes
 them, so the earlier files stay as they were.  A process killed outright leaves ``.partial``
-files beside the targets, never a half-written file at one.
+files beside the targets, never a half-written file at one.  SIGINT and SIGTERM that come during a
+commit or an abort take effect when it is done, so neither is cut in half.
 
 Folders come in two kinds: a folder of files that a run adds to (an overlay's PNGs: each is moved
 in by a rename of its own), and a folder a run writes whole (a report: the staged folder takes the
@@ -18,10 +19,13 @@ of its kind (holding its ``marker`` file), or an empty one, never a folder of ot
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
+import signal
 import tempfile
-from collections.abc import Iterable
+import threading
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
 
@@ -29,6 +33,32 @@ from foveacl.errors import InputValueError
 
 PARTIAL = ".partial"
 """The suffix of staged files and folders."""
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM that come inside the block go to their handlers after it.
+
+    Python runs signal handlers in the main thread only, so elsewhere the block runs as it is.
+    """
+    numbers = (signal.SIGINT, signal.SIGTERM)
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    earlier = {number: signal.getsignal(number) for number in numbers}
+    if any(handler is None for handler in earlier.values()):  # not set from Python: keep it
+        yield
+        return
+    caught: list[int] = []
+    for number in numbers:
+        signal.signal(number, lambda signum, _frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        for number, handler in earlier.items():
+            signal.signal(number, handler)
+        for signum in caught:
+            signal.raise_signal(signum)
 
 
 def _umask() -> int:
@@ -178,12 +208,18 @@ class Outputs:
         """
         if path is None:
             return None
+        target = self.check_folder(option, path, marker=marker)
+        return self._stage(StagedFolder(option, target, whole=marker is not None))
+
+    def check_folder(self, option: str, path: str | Path, *, marker: str | None = None) -> Path:
+        """The checks of :meth:`folder`, staging nothing: for many outputs checked before any is
+        staged.  Returns the target."""
         target = self._check(option, Path(path))
         if target.exists() and not target.is_dir():
             raise InputValueError(f"{option} {target}: is a file; name a folder")
         if marker is not None:
             self._check_replaceable(option, target, marker)
-        return self._stage(StagedFolder(option, target, whole=marker is not None))
+        return target
 
     def _check(self, option: str, target: Path) -> Path:
         folder = _absolute(target).parent
@@ -214,14 +250,16 @@ class Outputs:
     def commit(self) -> None:
         """Move every staged output onto its target."""
         staged, self.staged = self.staged, []
-        for output in staged:
-            output.commit()
+        with _signals_deferred():
+            for output in staged:
+                output.commit()
 
     def abort(self) -> None:
         """Remove every staged output; the targets stay as they were."""
         staged, self.staged = self.staged, []
-        for output in staged:
-            output.abort()
+        with _signals_deferred():
+            for output in staged:
+                output.abort()
 
     def __enter__(self) -> Outputs:
         return self

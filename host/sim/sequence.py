@@ -18,7 +18,10 @@ Output, for a folder DIR:
 - ``DIR/meta.json``: the encounter, the camera, and per frame the range (m), azimuth and
   elevation (degrees), angular size (the span's angle, degrees), time to collision (s) and attitude.
 
-The same seed gives the same files.
+The same seed gives the same files.  A render is written into a staged folder beside ``DIR``
+(:class:`foveacl.io.outputs.Outputs`) that takes the place of ``DIR`` once whole: ``DIR`` is new,
+empty or an earlier render (it holds ``meta.json``), and an error or a stop leaves it as it was,
+with no frames of two renders mixed.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ import cv2
 import numpy as np
 
 from foveacl.errors import InputValueError
+from foveacl.io.outputs import Outputs
 from foveacl.sim.aircraft import SPAN, airframe_axes, coverage
 from foveacl.sim.camera import Camera, rotation
 from foveacl.sim.ownship import shake
@@ -45,20 +49,35 @@ __all__ = ["COVERED", "Camera", "Scenario", "render", "rotation"]
 COVERED = 0.05
 """Coverage from which a pixel counts in the ground-truth box: the airframe's visible extent, so
 that a head-on intruder's thin wing counts (11 m at 2000 m: about 6 pixels across)."""
+META = "meta.json"
+"""The file that marks a folder as a render (its metadata, written last)."""
 
 
 def render(scenario: Scenario, out: str | Path) -> dict:
     """Render ``scenario`` into the folder ``out``; return the metadata written to meta.json.
 
+    ``out`` (its parents made where missing) is replaced whole once the render is done; until
+    then it stays as it was (the module's text).
+
     Raises
     ------
     ValueError
-        An encounter that ends before it starts, or a frame rate or frame count that is not
-        positive.
+        An encounter that ends before it starts, a frame rate or frame count that is not
+        positive, or ``out`` a file or a folder of other files than a render's.
     """
     if scenario.fps <= 0 or scenario.frame_count < 1:
         raise InputValueError("scenario: the frame rate and the frame count must be positive")
     out = Path(out)
+    out.absolute().parent.mkdir(parents=True, exist_ok=True)
+    with Outputs() as outputs:
+        staged = outputs.folder("out", out, marker=META)
+        meta = _render_into(scenario, staged.temporary)
+        outputs.commit()
+    return meta
+
+
+def _render_into(scenario: Scenario, out: Path) -> dict:
+    """Render ``scenario`` into the (staged) folder ``out``."""
     (out / "img").mkdir(parents=True, exist_ok=True)
     (out / "gt").mkdir(parents=True, exist_ok=True)
     if scenario.physics is not None:
@@ -142,5 +161,5 @@ def render(scenario: Scenario, out: str | Path) -> dict:
         "fps": scenario.fps,
         "frames": frames,
     }
-    (out / "meta.json").write_text(json.dumps(meta, indent=1))
+    (out / META).write_text(json.dumps(meta, indent=1))
     return meta

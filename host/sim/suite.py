@@ -15,22 +15,27 @@ Sub-folder names are ``GEOMETRY-SKY``.
 ``dev``, ``test`` and ``empty``: the evaluation protocol's suites, rendered with physics
 (:mod:`foveacl.sim.protocol`): tune on ``dev``, report on ``test`` and ``empty``.
 
-A suite renders its sequences in ``workers`` processes at once.
+A suite renders its sequences in ``workers`` processes at once, each sequence staged beside its
+folder and moved in whole when done (:func:`foveacl.sim.sequence.render`).  A stop (SIGINT,
+SIGTERM) or an error ends the renders under way at once: the sequences done stay, the staged ones
+are removed, and the folders not reached stay as they were.
 """
 
 from __future__ import annotations
 
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+import signal
 from dataclasses import replace
 from pathlib import Path
+from types import FrameType
 
 import cv2
 
 from foveacl.errors import InputValueError
+from foveacl.io.outputs import Outputs
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.protocol import empty_suite, encounter_suite, folder_name
-from foveacl.sim.sequence import Scenario, render
+from foveacl.sim.sequence import META, Scenario, render
 
 SUITES = {
     "standard": [
@@ -71,9 +76,17 @@ def _folder(scenario: Scenario) -> str:
     return folder_name(scenario)
 
 
-def _single_threaded() -> None:
-    """A worker process: OpenCV on one thread, the workers share the cores."""
+def _worker() -> None:
+    """A worker process: OpenCV on one thread (the workers share the cores).  A terminal's Ctrl-C
+    is the parent's to handle; SIGTERM, the parent ending the pool, leaves through the staged
+    folder's clean-up."""
     cv2.setNumThreads(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _exit)
+
+
+def _exit(signum: int, _frame: FrameType | None) -> None:
+    raise SystemExit(128 + signum)
 
 
 def _render(job: tuple[Scenario, Path]) -> Path:
@@ -94,10 +107,23 @@ def render_suite(name: str, out: str | Path, workers: int = 1, **overrides: obje
         raise InputValueError(f"suite: expected at least one worker, got {workers}")
     scenarios = [replace(scenario, **overrides) for scenario in SUITES[name]]
     jobs = [(scenario, Path(out) / _folder(scenario)) for scenario in scenarios]
+    Path(out).mkdir(parents=True, exist_ok=True)
+    checks = Outputs()
+    for _scenario, folder in jobs:  # every folder before the first render
+        checks.check_folder("out", folder, marker=META)
     if workers == 1:
         return [_render(job) for job in jobs]
     longest_first = sorted(jobs, key=lambda job: -job[0].frame_count)
     spawn = multiprocessing.get_context("spawn")  # a forked OpenCV can deadlock in its threads
-    with ProcessPoolExecutor(workers, spawn, initializer=_single_threaded) as pool:
-        list(pool.map(_render, longest_first))
+    pool = spawn.Pool(workers, initializer=_worker)
+    try:
+        for _done in pool.imap_unordered(_render, longest_first):
+            pass
+    except BaseException:  # a stop or a failed render: end the others now, not when done
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
     return [folder for _scenario, folder in jobs]
