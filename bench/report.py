@@ -114,6 +114,14 @@ def render_softcore(runs: dict, op_cost: dict) -> list[str]:
                 f"(the difference of two programs), target <= {target * 1e9:,.0f} ns: "
                 f"**{_verdict(cost, target)}**"
             )
+    if "binary" in op_cost and "binary-pointwise" in op_cost:
+        floor = op_cost["binary-pointwise"]
+        lines.append(
+            f"  - of it, a pointwise binary op (`binary.not`: the fovea's loads and stores and "
+            f"its flags, no window) costs {floor * 1e9:,.0f} ns in the same run: the 3x3 "
+            f"window's shifts and lane moves are the other "
+            f"{(op_cost['binary'] - floor) * 1e9:,.0f} ns"
+        )
     return lines
 
 

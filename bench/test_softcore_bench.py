@@ -25,6 +25,11 @@ OP_COST_PROGRAMS = {
         "\n".join(["binary.erode b0 -> b1", "binary.dilate b1 -> b0"] * 25),
         49,
     ),
+    "binary-pointwise": (  # the floor of a binary op: its loads, stores and flags, no window
+        "binary.not b0 -> b1",
+        "\n".join(["binary.not b0 -> b1", "binary.not b1 -> b0"] * 25),
+        49,
+    ),
     "gray": (
         "gray.abs g0 -> g1",
         "\n".join(["gray.local_average g0 -> g1", "gray.local_average g1 -> g2"] * 5),
