@@ -20,7 +20,8 @@ Exit statuses, the same for every sub-command:
      (:class:`~foveacl.errors.FoveaclError`)
   130, 143  stopped by SIGINT or SIGTERM (128 + the signal's number), said in one line
      (:mod:`foveacl.cli.signals`): ``detect`` first finishes its frame and writes the outputs of
-     the frames done; every other command leaves its outputs unwritten
+     the frames done; ``simulate --suite`` keeps the sequences it finished; every other command
+     leaves its outputs unwritten
 
 Outputs are transactions (:class:`foveacl.io.outputs.Outputs`): checked before any input frame
 is read, written beside their targets and moved onto them at the end, so a command that fails
