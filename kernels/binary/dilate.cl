@@ -10,9 +10,9 @@
 #include "binary/window3x3.h"
 
 #define DILATE_ROW_SQUARE(w, c, e) ((w) | (c) | (e))
-#define DILATE_OUT_SQUARE(n, w, c, e, s) ((n) | DILATE_ROW_SQUARE(w, c, e) | (s))
+#define DILATE_OUT_SQUARE(n, h, w, c, e, s) ((n) | (h) | (s))
 #define DILATE_ROW_CROSS(w, c, e) (c)
-#define DILATE_OUT_CROSS(n, w, c, e, s) ((n) | (w) | (c) | (e) | (s))
+#define DILATE_OUT_CROSS(n, h, w, c, e, s) ((n) | (w) | (c) | (e) | (s))
 
 #define PE_binary_dilate(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
     BIN_WINDOW_SWEEP(A, DST, 0UL, DILATE_ROW_SQUARE, DILATE_OUT_SQUARE, WITH_STATUS, STATUS)

@@ -10,9 +10,9 @@
 #include "binary/window3x3.h"
 
 #define ERODE_ROW_SQUARE(w, c, e) ((w) & (c) & (e))
-#define ERODE_OUT_SQUARE(n, w, c, e, s) ((n) & ERODE_ROW_SQUARE(w, c, e) & (s))
+#define ERODE_OUT_SQUARE(n, h, w, c, e, s) ((n) & (h) & (s))
 #define ERODE_ROW_CROSS(w, c, e) (c)
-#define ERODE_OUT_CROSS(n, w, c, e, s) ((n) & (w) & (c) & (e) & (s))
+#define ERODE_OUT_CROSS(n, h, w, c, e, s) ((n) & (w) & (c) & (e) & (s))
 
 #define PE_binary_erode(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
     BIN_WINDOW_SWEEP(A, DST, ~0UL, ERODE_ROW_SQUARE, ERODE_OUT_SQUARE, WITH_STATUS, STATUS)

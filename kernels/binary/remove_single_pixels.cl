@@ -8,7 +8,7 @@
 #include "binary/window3x3.h"
 
 #define SINGLE_ROW_ANY(w, c, e) ((w) | (c) | (e))
-#define SINGLE_OUT_HAS_NEIGHBOUR(n, w, c, e, s) ((c) & ((n) | (w) | (e) | (s)))
+#define SINGLE_OUT_HAS_NEIGHBOUR(n, h, w, c, e, s) ((c) & ((n) | (w) | (e) | (s)))
 
 #define PE_binary_remove_single_pixels(TAPS, A, B, DST, IMM, WITH_STATUS, STATUS)                                      \
     BIN_WINDOW_SWEEP(A, DST, 0UL, SINGLE_ROW_ANY, SINGLE_OUT_HAS_NEIGHBOUR, WITH_STATUS, STATUS)

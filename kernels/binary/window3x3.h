@@ -48,8 +48,10 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
  * Applies a two-stage PE to one fovea, as the hardware's row pipeline:
  *   ROW_PE(w, c, e)          combines each row with its west and east neighbours into the value the
  *                            rows above and below contribute;
- *   OUT_PE(n, w, c, e, s)    gives the output from that value of the rows above (n) and below (s)
- *                            and the centre row's own west, centre and east pixels.
+ *   OUT_PE(n, h, w, c, e, s) gives the output from that value of the rows above (n), of the
+ *                            centre row (h) and of the rows below (s), and the centre row's own
+ *                            west, centre and east pixels (a PE that needs only n, h and s lets
+ *                            the compiler drop w, c and e from the line buffer's registers).
  * SRC and DST point at the fovea's first beat (global or local memory); FILL (0UL or ~0UL) is the
  * border value.  The line buffer is three beats of registers.  When WITH_STATUS, the output's
  * status is accumulated into *STATUS (an fcl_status_t).  Lane FCL_LANE() sweeps a band of
@@ -75,8 +77,8 @@ inline bin_beat_t bin_south(const bin_beat_t cur, const bin_beat_t next) {
             const bin_beat_t fcl_w_next = bin_shift_west(fcl_c_next, FILL);                         \
             const bin_beat_t fcl_e_next = bin_shift_east(fcl_c_next, FILL);                         \
             const bin_beat_t fcl_h_next = ROW_PE(fcl_w_next, fcl_c_next, fcl_e_next);               \
-            const bin_beat_t fcl_out = OUT_PE(bin_north(fcl_h_above, fcl_h), fcl_w, fcl_c, fcl_e,   \
-                                              bin_south(fcl_h, fcl_h_next));                        \
+            const bin_beat_t fcl_out = OUT_PE(bin_north(fcl_h_above, fcl_h), fcl_h, fcl_w, fcl_c,   \
+                                              fcl_e, bin_south(fcl_h, fcl_h_next));                 \
             if (WITH_STATUS) fcl_status_beat((STATUS), fcl_out, (DST)[fcl_i]);                      \
             (DST)[fcl_i] = fcl_out;                                                                 \
             fcl_h_above = fcl_h;                                                                    \
