@@ -107,9 +107,12 @@ def test_detect_command_soak(benchmark, tmp_path):
         started = time.perf_counter()
         while process.poll() is None:
             try:
-                samples.append((time.perf_counter() - started, resident_bytes(process.pid)))
+                resident = resident_bytes(process.pid)
             except (OSError, IndexError):  # it ended between poll() and the read
                 break
+            if resident == 0:  # exiting (a zombie holds no pages): not a reading of the run
+                break
+            samples.append((time.perf_counter() - started, resident))
             time.sleep(0.5)
         assert process.wait() == 0, process.stderr.read()
         return int(time.perf_counter() - started)
