@@ -104,12 +104,12 @@ def apply(
     numpy.ndarray or batch, and Flags when ``flags`` is set
     """
     sources = tuple(operands.values())
-    plain = not flags and active is None and device is None
-    if plain and out is None:
+    bare = not flags and active is None and device is None
+    if bare and out is None:
         fresh = chained_call(element, sources, immediate)
         if fresh is not None:
             return fresh
-    plain = plain and out is not None
+    plain = bare and out is not None  # a call into ``out`` that a bound call can repeat
     if plain:
         call = remembered(element, sources, out, immediate)
         if call is not None:
