@@ -75,15 +75,15 @@ def test_the_window_keeps_only_recent_contrasts():
 
 def _clutter_run(
     params: TrackerParams | None, contrast, rate_px: float = 0.0, frames: int = 160,
-    texture=lambda frame: 0.3,
+    texture=lambda frame: 0.3, surroundings: float = 3.0,
 ):  # fmt: skip
-    """A point at (200 + rate t, 200) among clouds (surroundings 3), the camera still;
-    ``contrast(t)`` its contrast, ``texture(frame)`` its own background's (flat sky: 0.3).
-    Returns the frames with a confirmed track."""
+    """A point at (200 + rate t, 200) among clouds (``surroundings`` 3; clear sky: 0.3), the
+    camera still; ``contrast(t)`` its contrast, ``texture(frame)`` its own background's (flat
+    sky: 0.3).  Returns the frames with a confirmed track."""
     tracker = Tracker(RIG, FPS, params)
     confirmed = []
     for frame in range(1, frames + 1):
-        background = BackgroundMotion(0.0, 0.0, texture(frame), 0.0, 0.0, surroundings=3.0)
+        background = BackgroundMotion(0.0, 0.0, texture(frame), 0.0, 0.0, surroundings)
         detection = Detection(
             200 + rate_px * frame, 200, 2, 2, contrast(frame / FPS), 10, background
         )
@@ -126,6 +126,24 @@ def test_in_front_of_texture_growth_must_be_the_stronger(rng):
     assert flat[0] == sometimes[0] < behind[0]  # a third textured is under the share
     assert approach(strict, lambda frame: 3.0) == []
     assert approach(strict, lambda frame: 0.3)[0] == flat[0]
+
+
+def test_among_clutter_growth_must_be_the_stronger(rng):
+    """The same noisy approach on flat sky with clouds about it or with clear sky about it: among
+    clutter its growth is held to cluttered_growth_sigmas, so it is confirmed later; with the
+    rule off (cluttered_growth_sigmas at growth_sigmas) at the same frame either way."""
+    noise = np.exp(rng.normal(0, 0.1, 302))
+
+    def approach(params, surroundings):
+        return _clutter_run(
+            params, lambda t: _approach_contrast(t, 2000.0) * noise[round(t * FPS)],
+            frames=300, surroundings=surroundings,
+        )  # fmt: skip
+
+    among, clear = approach(None, 3.0), approach(None, 0.3)
+    assert among and clear and clear[0] < among[0]
+    off = TrackerParams(cluttered_growth_sigmas=TrackerParams().growth_sigmas)
+    assert approach(off, 3.0)[0] == approach(off, 0.3)[0] == clear[0]
 
 
 def test_a_fragment_that_wanders_for_long_and_then_grows_a_little_is_not_confirmed():

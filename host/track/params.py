@@ -135,6 +135,17 @@ class TrackerParams:
         12 standard errors keep, at 52 false tracks (``bench/evaluation/dev-sweeps.md``); on
         ``test`` and ``empty`` they cut them from 54 to 33 and 50 to 31 (``bench/RESULTS.md``).
         1.0 and ``growth_sigmas`` leave the growth test as it is elsewhere.
+    cluttered_growth_share, cluttered_growth_sigmas : float
+        A track at least ``cluttered_growth_share`` of whose probed detections had clutter about
+        them (their own background or their surroundings textured: cloud edges, terrain) must
+        grow by ``cluttered_growth_sigmas`` standard errors where that is the stronger test.
+        Clutter sets the rate of false alarms: beside a cloud's edge, small sunlit puffs and
+        wisps form and brighten, and many of them are tested every frame, so the evidence asked
+        of a track rises with the clutter about it, as a CFAR detector's threshold does.  On dev
+        every track confirmed by growth away from an intruder was bright and had clutter about
+        nearly all its detections; 0.75 and 10 took the false tracks from 15 to 13 in 17,910
+        frames, the same 9 intruders confirmed at the same ranges, and 12 took 4 off for an
+        intruder lost (``bench/evaluation/dev-sweeps.md``).  ``growth_sigmas`` (7) turns it off.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against
@@ -177,6 +188,8 @@ class TrackerParams:
     growth_sigmas: float = 7.0
     textured_growth_share: float = 0.5
     textured_growth_sigmas: float = math.inf
+    cluttered_growth_share: float = 0.75
+    cluttered_growth_sigmas: float = 10.0
     clear_surroundings: float = 0.0
     max_pending_frames: int = 600
 
@@ -205,9 +218,12 @@ class TrackerParams:
         self._require("against_background_hits", self.against_background_hits >= 3, "at least 3")
         self._require("growth_window_s", self.growth_window_s > 0, "a positive value")
         self._require("growth_min_hits", self.growth_min_hits >= 4, "at least 4")
-        for name in ("min_growth", "growth_sigmas", "textured_growth_sigmas", "clear_surroundings"):
+        for name in (
+            "min_growth", "growth_sigmas", "textured_growth_sigmas", "cluttered_growth_sigmas",
+            "clear_surroundings",
+        ):  # fmt: skip
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
-        for name in ("textured_growth_share", "camera_motion_share"):
+        for name in ("textured_growth_share", "cluttered_growth_share", "camera_motion_share"):
             self._require(name, 0 <= getattr(self, name) <= 1, "0 <= value <= 1")
         self._require(
             "max_pending_frames",

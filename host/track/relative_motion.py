@@ -35,7 +35,10 @@ persists like a distant aircraft: ``clear_surroundings`` 0 asks every track for 
 texture (a track whose own background was textured in a share ``textured_growth_share`` of its
 probed detections) growth must be the stronger, ``textured_growth_sigmas``, by default infinite:
 there the ring contrast follows the cloud behind the object as much as the object, so such a
-track is confirmed only by its motion against that background.
+track is confirmed only by its motion against that background.  Among clutter (a track with
+clouds or terrain about it in a share ``cluttered_growth_share`` of its probed detections) growth
+must reach ``cluttered_growth_sigmas``: small sunlit puffs and wisps form and brighten beside a
+cloud's edge, so the evidence asked rises with the clutter about a track.
 """
 
 from __future__ import annotations
@@ -189,6 +192,8 @@ def may_confirm(
         return False
     growth = looming.growth()
     sigmas = params.growth_sigmas
+    if relative.cluttered_fraction >= params.cluttered_growth_share:
+        sigmas = max(sigmas, params.cluttered_growth_sigmas)  # among clutter: the stronger
     if relative.textured_fraction >= params.textured_growth_share:
         sigmas = max(sigmas, params.textured_growth_sigmas)  # in front of texture: the stronger
     return growth.slope >= params.min_growth and growth.z >= sigmas
