@@ -142,10 +142,11 @@ class TrackerParams:
         Clutter sets the rate of false alarms: beside a cloud's edge, small sunlit puffs and
         wisps form and brighten, and many of them are tested every frame, so the evidence asked
         of a track rises with the clutter about it, as a CFAR detector's threshold does.  On dev
-        every track confirmed by growth away from an intruder was bright and had clutter about
-        nearly all its detections; 0.75 and 10 took the false tracks from 15 to 13 in 17,910
-        frames, the same 9 intruders confirmed at the same ranges, and 12 took 4 off for an
-        intruder lost (``bench/evaluation/dev-sweeps.md``).  ``growth_sigmas`` (7) turns it off.
+        every track confirmed by growth away from an intruder was bright, 10 of 13 with clutter
+        about 86-100% of their detections; 0.75 and 10 took the false tracks from 15 to 13 in
+        17,910 frames, the same 9 intruders confirmed at the same ranges, and 12 took 4 off for an
+        intruder lost (``bench/evaluation/dev-sweeps.md``); on ``test`` and ``empty`` they went
+        from 20 to 18 and 11 to 9 (``bench/RESULTS.md``).  ``growth_sigmas`` (7) turns it off.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against
