@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import shutil
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pyopencl as cl
@@ -72,6 +73,12 @@ def skip_unless(condition: bool, reason: str) -> None:
     """A capability skip: ``reason`` says what the device under test lacks."""
     if not condition:
         pytest.skip(reason)
+
+
+def folder_files(folder: Path) -> dict[str, bytes]:
+    """Every file under ``folder`` by its path relative to it, with its bytes: a snapshot to
+    compare a folder with, before and after a run or against another folder."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
 
 
 @pytest.fixture

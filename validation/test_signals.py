@@ -26,6 +26,7 @@ from foveacl.evaluation.report import write_reports
 from foveacl.runtime.host_cpu import RUNTIME_NOTICE
 from foveacl.sim.geometry import Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
+from validation.conftest import folder_files
 from validation.quick_confirm import m_of_n_file
 
 FOVEACL = [sys.executable, "-c", "import sys; from foveacl.cli import main; sys.exit(main())"]
@@ -163,7 +164,7 @@ def sequences(tmp_path_factory) -> Path:
     return root
 
 
-def earlier_report(sequences: Path, folder: Path) -> dict[Path, bytes]:
+def earlier_report(sequences: Path, folder: Path) -> dict[str, bytes]:
     """A report folder from the ground truth as results (a perfect tracker), and its files."""
     results = folder.parent / "results"
     results.mkdir()
@@ -173,7 +174,7 @@ def earlier_report(sequences: Path, folder: Path) -> dict[Path, bytes]:
         (results / f"{gt.name}.txt").write_text("\n".join(lines) + "\n")
     assert main(["evaluate", str(sequences), "--results", str(results), "--out", str(folder),
                  "--workers", "1", "--no-overlays"]) == 0  # fmt: skip
-    return {path: path.read_bytes() for path in folder.rglob("*") if path.is_file()}
+    return folder_files(folder)
 
 
 def test_a_failed_evaluation_leaves_the_earlier_report(sequences, tmp_path, capsys):
@@ -183,7 +184,7 @@ def test_a_failed_evaluation_leaves_the_earlier_report(sequences, tmp_path, caps
     assert main(["evaluate", str(sequences), "--device", "nosuch", "--out", str(report)]) == 2
     error = capsys.readouterr().err
     assert "no OpenCL platform or device matches 'nosuch'" in error and "Traceback" not in error
-    assert {p: p.read_bytes() for p in report.rglob("*") if p.is_file()} == files
+    assert folder_files(report) == files
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report", "results"]
 
 
@@ -227,7 +228,7 @@ def test_evaluate_takes_its_workers_down_and_keeps_the_earlier_report(
     assert process.returncode == status, err
     name = signal.Signals(signum).name
     assert own_stderr(err) == f"foveacl: evaluate: stopped by {name} before it finished\n"
-    assert {p: p.read_bytes() for p in report.rglob("*") if p.is_file()} == files
+    assert folder_files(report) == files
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report", "results"]
 
 

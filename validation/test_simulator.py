@@ -15,6 +15,7 @@ from foveacl.sim.geometry import GEOMETRIES, Encounter
 from foveacl.sim.sequence import Camera, Scenario, render
 from foveacl.sim.sky import SKIES
 from foveacl.sim.suite import SUITES, render_suite
+from validation.conftest import folder_files
 
 SMALL = Camera(200, 240, 0.05)
 
@@ -93,24 +94,21 @@ def tiny(frames: int, seed: int = 7) -> Scenario:
     return Scenario(Encounter("headon", 1500), "cumulus", seed=seed, camera=SMALL, frames=frames)
 
 
-def files(folder) -> dict[str, bytes]:
-    return {str(p.relative_to(folder)): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
-
-
 def test_a_render_replaces_an_earlier_one_whole(tmp_path):
     out = tmp_path / "run"
     render(tiny(frames=5), out)
     render(tiny(frames=2, seed=8), out)
     fresh = tmp_path / "fresh"
     render(tiny(frames=2, seed=8), fresh)
-    assert files(out) == files(fresh)  # no frame of the longer render left among the new ones
+    # no frame of the longer render left among the new ones
+    assert folder_files(out) == folder_files(fresh)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fresh", "run"]
 
 
 def test_a_failed_render_leaves_the_earlier_folder_as_it_was(tmp_path, monkeypatch):
     out = tmp_path / "run"
     render(tiny(frames=3), out)
-    earlier = files(out)
+    earlier = folder_files(out)
     written, imwrite = [], cv2.imwrite
 
     def write_then_fail(path, image, *args):  # the first frame written, then the disk is full
@@ -122,7 +120,7 @@ def test_a_failed_render_leaves_the_earlier_folder_as_it_was(tmp_path, monkeypat
     monkeypatch.setattr(sequence.cv2, "imwrite", write_then_fail)
     with pytest.raises(OSError, match="disk full"):
         render(tiny(frames=3, seed=8), out)
-    assert files(out) == earlier
+    assert folder_files(out) == earlier
     assert [p.name for p in tmp_path.iterdir()] == ["run"]  # nothing staged left beside it
 
 
@@ -130,13 +128,14 @@ def test_a_render_never_replaces_a_folder_of_other_files(tmp_path):
     (tmp_path / "notes.txt").write_text("mine")
     with pytest.raises(InputValueError, match=r"a folder of other files \(no meta.json\)"):
         render(tiny(frames=1), tmp_path)
-    assert files(tmp_path) == {"notes.txt": b"mine"}
+    assert folder_files(tmp_path) == {"notes.txt": b"mine"}
     suite = tmp_path / "suite"
     (suite / "headon-overcast").mkdir(parents=True)  # the standard suite's 4th sequence
     (suite / "headon-overcast" / "notes.txt").write_text("mine")
     with pytest.raises(InputValueError, match="headon-overcast: a folder of other files"):
         render_suite("standard", suite, camera=Camera(96, 96, 0.25), frames=1)
-    assert files(suite) == {"headon-overcast/notes.txt": b"mine"}  # checked before any render
+    # checked before any render
+    assert folder_files(suite) == {"headon-overcast/notes.txt": b"mine"}
 
 
 def test_the_standard_suite(tmp_path):
