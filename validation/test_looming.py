@@ -154,6 +154,39 @@ def test_a_fragment_that_wanders_for_long_and_then_grows_a_little_is_not_confirm
     assert confirmed == []
 
 
+def _far_approach_range(surroundings: float, seed: int) -> float:
+    """The range (m) at which an aircraft seen from 4 km is confirmed: closing at 100 m/s, its
+    contrast 30 gray levels at 1 km times ``(1 km / R)^2`` and Koschmieder's transmission at 20 km
+    visibility, plus noise of 1.5 (1 to 3 standard deviations beyond 3 km), detected in every
+    frame where ``|c| > 1``; NaN when it is not confirmed before 300 m."""
+    noise = np.random.default_rng(seed)
+    tracker = Tracker(RIG, FPS)
+    for frame in range(1, 2000):
+        distance = 4000.0 - 100.0 * frame / FPS
+        if distance < 300:
+            break
+        transmission = math.exp(-3.912 * (distance - 1000.0) / 20000.0)
+        contrast = 30.0 * (1000.0 / distance) ** 2 * transmission + noise.normal(0, 1.5)
+        background = BackgroundMotion(0.0, 0.0, 0.3, 0.0, 0.0, surroundings)
+        seen = [Detection(200, 200, 2, 2, contrast, 10, background)] if abs(contrast) > 1 else []
+        if tracker.update(frame, seen):
+            return distance
+    return math.nan
+
+
+@pytest.mark.parametrize("surroundings, nearest", [(0.3, 1800.0), (3.0, 1600.0)])
+def test_an_aircraft_tracked_from_far_is_confirmed_by_its_growth_near_2_km(surroundings, nearest):
+    """The growth test's own reach, with a front end that sees the aircraft in every frame from
+    4 km: ``min_growth`` (0.10 a second: ``2 / tau + 3.912 v / V`` reaches it at tau 25 s, 2.5 km)
+    and then ``growth_sigmas`` (7; 10 among clutter) standard errors.  Clear sky: 1.9-2.2 km;
+    among clutter: 1.7-2.0 km.  A rule that asks more of tracks tested for long (a cloudlet's
+    growth wanders and crosses a threshold in the end) takes false tracks off ``dev`` at no cost
+    there, where the intruders are tracked only from 1-1.5 km, but costs this aircraft 400-700 m
+    (``bench/evaluation/dev-sweeps.md``): this test keeps that cost in sight."""
+    ranges = [_far_approach_range(surroundings, seed) for seed in range(4)]
+    assert all(nearest <= distance <= 2500.0 for distance in ranges), ranges
+
+
 def test_lifelong_growth_is_the_slope_since_the_first_detection():
     looming = Looming(window_s=1.0)
     for frame in range(100):

@@ -115,7 +115,10 @@ class TrackerParams:
         (:meth:`~foveacl.track.looming.Looming.lifelong_slope`).  On dev, 0.08 (the same 25 s
         without the atmosphere) confirmed 27 false tracks, 0.10 21, 0.12 (20 s) 17 and 0.14 14,
         the same 9 intruders at the same ranges up to 0.12 and later at 0.14
-        (``bench/evaluation/dev-sweeps.md``).
+        (``bench/evaluation/dev-sweeps.md``).  It sets the growth test's reach: an aircraft
+        closing at 100 m/s that the front end sees in every frame from 4 km is confirmed at
+        about 2 km on clear sky and 1.8 km among clutter, once its growth has also reached
+        ``growth_sigmas`` (``validation/test_looming.py``).
     growth_sigmas : float
         Standard errors by which that growth must exceed 0: 7.  Every tentative track is tested
         every frame for up to ``max_pending_frames``, so a persistent cloudlet's growth, which
