@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from foveacl.detect.params import FoveaParams
+from foveacl.isa import load_program
 from foveacl.machine.cycle_model import FpgaModel, Stream, frame_budget
 
 PAPER = FpgaModel()
@@ -26,6 +28,17 @@ def test_three_hd_streams_at_16_6_hz():
     assert budget.gray_ops_per_frame > 180
     assert budget.binary_ops_per_frame == pytest.approx(23_000, rel=0.02)
     assert budget.foveas_per_frame == pytest.approx(45, abs=1)
+
+
+def test_the_detectors_foveas_fit_what_the_fpga_holds_of_its_program_at_20_frames_per_second():
+    """The fovea units hold 57 foveas of the ``detect`` program in a 50 ms frame of the mosaic;
+    the detector's default, ``FoveaParams.max_foveas``, places no more."""
+    program = load_program("detect")
+    gray = sum(instruction.op.unit == "gray" for instruction in program)
+    binary = sum(instruction.op.unit == "binary" for instruction in program)
+    budget = frame_budget(PAPER, Stream.parse("4650x1280@20"), gray, binary)
+    assert budget.foveas_per_frame == 57
+    assert FoveaParams().max_foveas <= budget.foveas_per_frame
 
 
 def test_four_gray_units_quadruple_the_gray_rate():

@@ -68,7 +68,12 @@ class FoveaParams:
     band_low, band_high : int
         Target band of candidate locations for the global adaptation.
     max_foveas : int
-        Foveas per frame.
+        Foveas per frame: 45, the paper's budget for its program on three HD streams; the FPGA's
+        fovea units hold 57 of the ``detect`` program (8 gray and 13 binary ops, 874 us a fovea
+        on the busier unit) in a 50 ms frame at 20 frames/s (:mod:`foveacl.machine.cycle_model`).
+        On dev, 57 foveas (band 8-56) confirmed 10 of 24 encounters against 9, at 14 false tracks
+        in 17,910 frames against 13 (``bench/evaluation/dev-sweeps.md``): more candidates
+        covered, but more clutter, and false tracks are the gap that matters most.
     program : str
         Fovea program: a file or a built-in name.
     mode : str
