@@ -157,7 +157,7 @@ def test_a_fragment_that_wanders_for_long_and_then_grows_a_little_is_not_confirm
 def _far_approach_range(surroundings: float, seed: int) -> float:
     """The range (m) at which an aircraft seen from 4 km is confirmed: closing at 100 m/s, its
     contrast 30 gray levels at 1 km times ``(1 km / R)^2`` and Koschmieder's transmission at 20 km
-    visibility, plus noise of 1.5 (1 to 3 standard deviations beyond 3 km), detected in every
+    visibility, plus noise of 1.5 (under 1.5 standard deviations beyond 3 km), detected in every
     frame where ``|c| > 1``; NaN when it is not confirmed before 300 m."""
     noise = np.random.default_rng(seed)
     tracker = Tracker(RIG, FPS)
@@ -181,7 +181,7 @@ def test_an_aircraft_tracked_from_far_is_confirmed_by_its_growth_near_2_km(surro
     and then ``growth_sigmas`` (7; 10 among clutter) standard errors.  Clear sky: 1.9-2.2 km;
     among clutter: 1.7-2.0 km.  A rule that asks more of tracks tested for long (a cloudlet's
     growth wanders and crosses a threshold in the end) takes false tracks off ``dev`` at no cost
-    there, where the intruders are tracked only from 1-1.5 km, but costs this aircraft 400-700 m
+    there, where the intruders are tracked only from 1-1.5 km, but costs this aircraft 400-1,000 m
     (``bench/evaluation/dev-sweeps.md``): this test keeps that cost in sight."""
     ranges = [_far_approach_range(surroundings, seed) for seed in range(4)]
     assert all(nearest <= distance <= 2500.0 for distance in ranges), ranges
