@@ -78,16 +78,18 @@ def _clutter_run(
     texture=lambda frame: 0.3, surroundings: float = 3.0,
 ):  # fmt: skip
     """A point at (200 + rate t, 200) among clouds (``surroundings`` 3; clear sky: 0.3), the
-    camera still; ``contrast(t)`` its contrast, ``texture(frame)`` its own background's (flat
-    sky: 0.3).  Returns the frames with a confirmed track."""
+    camera still; ``contrast(t)`` its contrast (None: not detected in that frame),
+    ``texture(frame)`` its own background's (flat sky: 0.3).  Returns the frames with a
+    confirmed track."""
     tracker = Tracker(RIG, FPS, params)
     confirmed = []
     for frame in range(1, frames + 1):
         background = BackgroundMotion(0.0, 0.0, texture(frame), 0.0, 0.0, surroundings)
-        detection = Detection(
-            200 + rate_px * frame, 200, 2, 2, contrast(frame / FPS), 10, background
-        )
-        if tracker.update(frame, [detection]):
+        value = contrast(frame / FPS)
+        seen = [] if value is None else [
+            Detection(200 + rate_px * frame, 200, 2, 2, value, 10, background)
+        ]  # fmt: skip
+        if tracker.update(frame, seen):
             confirmed.append(frame)
     return confirmed
 
@@ -159,19 +161,20 @@ def _far_approach_range(surroundings: float, seed: int) -> float:
     contrast 30 gray levels at 1 km times ``(1 km / R)^2`` and Koschmieder's transmission at 20 km
     visibility, plus noise of 1.5 (under 1.5 standard deviations beyond 3 km), detected in every
     frame where ``|c| > 1``; NaN when it is not confirmed before 300 m."""
-    noise = np.random.default_rng(seed)
-    tracker = Tracker(RIG, FPS)
-    for frame in range(1, 2000):
-        distance = 4000.0 - 100.0 * frame / FPS
-        if distance < 300:
-            break
-        transmission = math.exp(-3.912 * (distance - 1000.0) / 20000.0)
-        contrast = 30.0 * (1000.0 / distance) ** 2 * transmission + noise.normal(0, 1.5)
-        background = BackgroundMotion(0.0, 0.0, 0.3, 0.0, 0.0, surroundings)
-        seen = [Detection(200, 200, 2, 2, contrast, 10, background)] if abs(contrast) > 1 else []
-        if tracker.update(frame, seen):
-            return distance
-    return math.nan
+
+    def distance(t: float) -> float:
+        return 4000.0 - 100.0 * t
+
+    frames = round((distance(0.0) - 300.0) / 100.0 * FPS)  # to 300 m
+    noise = np.random.default_rng(seed).normal(0, 1.5, frames)  # frames 1 to `frames`
+
+    def contrast(t: float) -> float | None:
+        transmission = math.exp(-3.912 * (distance(t) - 1000.0) / 20000.0)
+        value = 30.0 * (1000.0 / distance(t)) ** 2 * transmission + noise[round(t * FPS) - 1]
+        return value if abs(value) > 1 else None
+
+    confirmed = _clutter_run(None, contrast, frames=frames, surroundings=surroundings)
+    return distance(confirmed[0] / FPS) if confirmed else math.nan
 
 
 @pytest.mark.parametrize("surroundings, nearest", [(0.3, 1800.0), (3.0, 1600.0)])
