@@ -10,7 +10,7 @@ import pytest
 
 from foveacl.detect.detection import BackgroundMotion, Detection
 from foveacl.frontend.rig import CameraRig
-from foveacl.track.looming import Looming
+from foveacl.track.looming import CURVATURE_MIN_POINTS, Curvature, Looming
 from foveacl.track.params import TrackerParams
 from foveacl.track.relative_motion import background_rates
 from foveacl.track.tracker import Tracker
@@ -64,6 +64,45 @@ def test_too_few_points_have_no_growth():
         looming.add(frame / FPS, 10 + frame)
     assert looming.growth().z == 0.0
     assert math.isinf(looming.growth().sigma)
+
+
+def test_the_bend_of_a_parabola_is_its_second_derivative():
+    looming = Looming(window_s=4.0)
+    for frame in range(80):
+        t = frame / FPS
+        looming.add(t, 10 * math.exp(0.1 * t + 0.02 * t * t))
+    bend = looming.curvature()
+    assert bend.value == pytest.approx(0.04, abs=1e-9)
+    assert bend.sigma < 1e-6
+
+
+def test_an_approach_bends_up_as_half_its_growth_squared(rng):
+    """``ln|c| = -2 ln(tau - t)``: the bend is ``2 / tau^2``, half the square of the slope
+    ``2 / tau``; with noise the bend's standard error covers the difference."""
+    looming = Looming(window_s=8.0)
+    for frame in range(160):
+        t = frame / FPS
+        looming.add(t, _approach_contrast(t, start_range=1800.0) * math.exp(rng.normal(0, 0.05)))
+    slope, bend = looming.growth().slope, looming.curvature()
+    tau = (1800.0 - 100.0 * 4.0) / 100.0  # at the window's middle
+    assert bend.value == pytest.approx(2 / tau**2, abs=2 * bend.sigma)
+    assert not bend.below_looming(slope, 2.0)
+
+
+def test_too_few_points_have_no_bend():
+    looming = Looming(window_s=4.0)
+    for frame in range(CURVATURE_MIN_POINTS - 1):
+        looming.add(frame / FPS, 10 + frame)
+    assert math.isinf(looming.curvature().sigma)
+    assert not looming.curvature().below_looming(0.2, 1.0)
+
+
+def test_a_bend_below_an_approach_is_below_by_its_standard_errors():
+    """Against a slope of 0.2/s an approach bends up by 0.02/s^2."""
+    assert Curvature(-0.01, 0.01).below_looming(0.2, 2.0)
+    assert not Curvature(-0.01, 0.01).below_looming(0.2, 4.0)
+    assert not Curvature(0.021, 0.0).below_looming(0.2, 0.0)
+    assert Curvature(-1e-6, 0.0).below_looming(-0.5, 0.0)  # a fall looms as no growth at all
 
 
 def test_the_window_keeps_only_recent_contrasts():
@@ -154,6 +193,43 @@ def test_a_fragment_that_wanders_for_long_and_then_grows_a_little_is_not_confirm
         None, lambda t: -30.0 * (1.0 if t < 16 else math.exp(0.12 * (t - 16))), frames=440
     )
     assert confirmed == []
+
+
+def _forming_fragment(seed: int):
+    """A fragment's contrast as its cloud forms about it: ln|c| rises at 0.4/s and levels off
+    within about 6 s (by 2.4 in all), with noise of 0.05 in ln."""
+    noise = np.exp(np.random.default_rng(seed).normal(0, 0.05, 2000))
+    return lambda t: -10.0 * math.exp(2.4 * (1 - math.exp(-t / 6.0))) * noise[round(t * FPS)]
+
+
+def test_a_growth_that_levels_off_is_not_an_approach():
+    """On clear sky a forming fragment passes the growth test within its first 2 s of window;
+    as the window fills, its bend down tells it from an approach, whose bend is up."""
+    seeds = range(8)
+    off = TrackerParams(growth_curvature_sigmas=math.inf)
+    run = lambda params, seed: _clutter_run(  # noqa: E731
+        params, _forming_fragment(seed), frames=600, surroundings=0.3
+    )
+    assert all(run(off, seed) for seed in seeds)  # without the bend: every one confirmed
+    assert sum(bool(run(None, seed)) for seed in seeds) <= 2
+
+
+@pytest.mark.parametrize("noise_sigma", [0.05, 0.1])
+def test_the_bend_costs_a_noisy_approach_little(noise_sigma):
+    """The same noise on an approach from 2 km: confirmed with and without the bend's test, at
+    the same frame for most noise draws; where the noise bends the window down for a while (1 in
+    6 at 1 standard error), up to a second later."""
+    off = TrackerParams(growth_curvature_sigmas=math.inf)
+    delays = []
+    for seed in range(8):
+        noise = np.exp(np.random.default_rng(seed).normal(0, noise_sigma, 302))
+        contrast = lambda t, n=noise: _approach_contrast(t, 2000.0) * n[round(t * FPS)]  # noqa: E731
+        with_bend = _clutter_run(None, contrast, frames=300, surroundings=0.3)
+        without = _clutter_run(off, contrast, frames=300, surroundings=0.3)
+        assert with_bend and without
+        delays.append(with_bend[0] - without[0])
+    assert min(delays) >= 0 and max(delays) <= FPS * 1.25
+    assert delays.count(0) >= 6, delays
 
 
 def _far_approach_range(surroundings: float, seed: int) -> float:

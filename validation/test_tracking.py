@@ -414,7 +414,9 @@ def test_bad_frame_rate(fps):
         ({"textured_growth_sigmas": -1.0}, "textured_growth_sigmas"),
         ({"cluttered_growth_share": -0.1}, "cluttered_growth_share"),
         ({"cluttered_growth_sigmas": -1.0}, "cluttered_growth_sigmas"),
-        ({"growth_sigmas": math.inf}, "growth_sigmas"),  # only the texture tests take inf
+        ({"growth_curvature_sigmas": -1.0}, "growth_curvature_sigmas"),
+        ({"growth_curvature_sigmas": math.nan}, "growth_curvature_sigmas"),
+        ({"growth_sigmas": math.inf}, "growth_sigmas"),  # only the tests that turn off take inf
     ],
 )
 def test_bad_parameters(change, name):

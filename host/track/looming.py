@@ -22,6 +22,14 @@ The window's slope has a standard error from the residuals,
 with the number of points reduced for their correlation from frame to frame (a fragment's contrast
 drifts slowly, which would otherwise read as many independent measurements):
 ``n_eff = n (1 - r1) / (1 + r1)``, ``r1`` the residuals' lag-one autocorrelation (at least 0).
+
+The growth's bend, :meth:`Looming.curvature`: at a constant closing speed the approach never
+slows, ``d^2 ln|c| / dt^2 = 2 / tau^2`` (the atmosphere's part is linear in time), which is half
+the square of the point target's ``2 / tau``: a looming track's ``ln|c|`` bends up by
+``slope^2 / 2`` (slightly less, for the atmosphere's share of the slope).  A fragment's contrast
+that rises as its cloud forms or as a gap opens beside it rises and levels off: it bends down.
+The parabola through the window's points gives the bend and its standard error, inflated for the
+residuals' correlation as the slope's is.
 """
 
 from __future__ import annotations
@@ -47,6 +55,36 @@ class Growth:
     def z(self) -> float:
         """The slope in standard errors (0 when it is not defined)."""
         return self.slope / self.sigma if self.sigma > 0 and math.isfinite(self.sigma) else 0.0
+
+
+@dataclass(frozen=True)
+class Curvature:
+    """The bend of ``ln|contrast|`` in a window: the parabola's second derivative (1/s^2) and
+    its standard error (infinite where the window has too few points to tell)."""
+
+    value: float
+    sigma: float
+
+    def below_looming(self, slope: float, sigmas: float) -> bool:
+        """Whether the growth bends down against an approach: the bend more than ``sigmas``
+        standard errors below a looming point target's, ``slope^2 / 2`` at a growth ``slope``
+        (1/s, taken as 0 where it is negative).  Never where the bend is unknown (an infinite
+        standard error) or ``sigmas`` is infinite (the test off)."""
+        if math.isinf(sigmas) or not math.isfinite(self.sigma):
+            return False
+        return self.value < max(slope, 0.0) ** 2 / 2 - sigmas * self.sigma
+
+
+CURVATURE_MIN_POINTS = 5
+"""Fewest points of a window whose parabola has a bend with a standard error (two degrees of
+freedom left)."""
+
+
+def _correlation_inflation(residuals: np.ndarray) -> float:
+    """The variance's inflation for residuals correlated from frame to frame, ``(1 + r1) / (1 -
+    r1)`` with ``r1`` their lag-one autocorrelation, clipped to [0, 0.95]."""
+    lag = float((residuals[1:] * residuals[:-1]).sum() / max((residuals**2).sum(), 1e-12))
+    return (1 + max(lag, 0.0)) / (1 - min(max(lag, 0.0), 0.95))
 
 
 @dataclass
@@ -91,6 +129,23 @@ class Looming:
         slope = float((centred * (values - values.mean())).sum() / spread)
         residuals = values - values.mean() - slope * centred
         variance = float((residuals**2).sum()) / (len(times) - 2)
-        lag = float((residuals[1:] * residuals[:-1]).sum() / max((residuals**2).sum(), 1e-12))
-        inflation = (1 + max(lag, 0.0)) / (1 - min(max(lag, 0.0), 0.95))
+        inflation = _correlation_inflation(residuals)
         return Growth(slope, math.sqrt(variance * inflation / spread), len(times))
+
+    def curvature(self) -> Curvature:
+        """The bend of the window's ``(time, ln|contrast|)``: the second derivative of the
+        least-squares parabola, and its standard error; an infinite one with fewer than
+        :data:`CURVATURE_MIN_POINTS` points or no spread in time."""
+        if len(self.samples) < CURVATURE_MIN_POINTS:
+            return Curvature(0.0, math.inf)
+        times, values = np.asarray(self.samples).T
+        centred = times - times.mean()
+        design = np.stack([np.ones_like(centred), centred, centred**2], axis=1)
+        normal = design.T @ design
+        if np.linalg.cond(normal) > 1e12:
+            return Curvature(0.0, math.inf)
+        coefficients = np.linalg.solve(normal, design.T @ values)
+        residuals = values - design @ coefficients
+        variance = float((residuals**2).sum()) / (len(times) - 3)
+        covariance = np.linalg.inv(normal) * variance * _correlation_inflation(residuals)
+        return Curvature(2.0 * float(coefficients[2]), 2.0 * math.sqrt(float(covariance[2, 2])))

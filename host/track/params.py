@@ -25,9 +25,9 @@ def _check_number(name: str, value: object, integer: bool) -> None:
         raise InputValueError(f"{name}: expected a finite number, got {value!r}")
 
 
-_MAY_BE_INFINITE = ("background_texture", "textured_growth_sigmas")
+_MAY_BE_INFINITE = ("background_texture", "textured_growth_sigmas", "growth_curvature_sigmas")
 """Fields for which ``inf`` turns a test off (no background counts as textured; no growth in
-front of texture confirms)."""
+front of texture confirms; no bend of the growth vetoes it)."""
 
 
 @dataclass(frozen=True)
@@ -150,6 +150,24 @@ class TrackerParams:
         17,910 frames, the same 9 intruders confirmed at the same ranges, and 12 took 4 off for an
         intruder lost (``bench/evaluation/dev-sweeps.md``); on ``test`` and ``empty`` they went
         from 20 to 18 and 11 to 9 (``bench/RESULTS.md``).  ``growth_sigmas`` (7) turns it off.
+    growth_curvature_sigmas : float
+        A growth that passes those tests still does not confirm where it bends down against an
+        approach: the bend of ``ln|contrast|`` in the window more than this many standard errors
+        below a looming point target's, half the square of its slope
+        (:meth:`~foveacl.track.looming.Curvature.below_looming`).  At a constant closing speed
+        an approach only steepens; a cloud's fragment that brightens as it forms, or as a gap
+        opens beside it, levels off.  On dev (24 encounters, 17,910 frames) 2 took no false track
+        off, 1 took them from 13 to 9, 0.5 to 8, all three with the same 9 intruders at the same
+        ranges, and 0 to 7 for an intruder lost; CMO's through the same tracker stayed at 7 with
+        the same 5 intruders.  1, the default, leaves that margin; the aircraft tracked from far
+        (``validation/test_looming.py``) is confirmed at the same ranges, and a noisy approach
+        from 2 km at the same frame in most noise draws, up to a second later in the others
+        (``bench/evaluation/dev-sweeps.md``).  On ``test`` it took foveacl's false tracks from 18
+        to 13 and cost each detector one encounter: a lit glider under overcast whose contrast
+        rose from 18 to 35 gray levels within 2 s at 800 m and slowed (its attitude), 2 standard
+        errors below an approach's bend, and for CMO a crossing Cessna near its closest approach,
+        where the range rate, and with it the growth, falls; ``empty`` 9 to 8
+        (``bench/RESULTS.md``).  ``inf`` turns it off.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against
@@ -194,6 +212,7 @@ class TrackerParams:
     textured_growth_sigmas: float = math.inf
     cluttered_growth_share: float = 0.75
     cluttered_growth_sigmas: float = 10.0
+    growth_curvature_sigmas: float = 1.0
     clear_surroundings: float = 0.0
     max_pending_frames: int = 600
 
@@ -224,7 +243,7 @@ class TrackerParams:
         self._require("growth_min_hits", self.growth_min_hits >= 4, "at least 4")
         for name in (
             "min_growth", "growth_sigmas", "textured_growth_sigmas", "cluttered_growth_sigmas",
-            "clear_surroundings",
+            "growth_curvature_sigmas", "clear_surroundings",
         ):  # fmt: skip
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
         for name in ("textured_growth_share", "cluttered_growth_share", "camera_motion_share"):

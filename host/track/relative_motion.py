@@ -171,7 +171,8 @@ def may_confirm(
     """Whether a track may be confirmed as far as its background goes: clear surroundings
     (``clear_surroundings``), a motion against its reference (``against_background_chi2``), or a
     growth of its contrast (``min_growth`` per second in the window by ``growth_sigmas`` standard
-    errors, and half ``min_growth`` over its life, :meth:`Looming.lifelong_slope`).
+    errors, half ``min_growth`` over its life, :meth:`Looming.lifelong_slope`, and no bend down
+    against an approach by ``growth_curvature_sigmas``, :meth:`Looming.curvature`).
 
     ``probed``: the detector reports backgrounds, so three of the track's detections must have
     been probed first.  The cheap tests come first: most candidates fail one of them.
@@ -196,7 +197,9 @@ def may_confirm(
         sigmas = max(sigmas, params.cluttered_growth_sigmas)  # among clutter: the stronger
     if relative.textured_fraction >= params.textured_growth_share:
         sigmas = max(sigmas, params.textured_growth_sigmas)  # in front of texture: the stronger
-    return growth.slope >= params.min_growth and growth.z >= sigmas
+    if growth.slope < params.min_growth or growth.z < sigmas:
+        return False
+    return not looming.curvature().below_looming(growth.slope, params.growth_curvature_sigmas)
 
 
 def background_rates(
