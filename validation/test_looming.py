@@ -203,8 +203,9 @@ def _forming_fragment(seed: int):
 
 
 def test_a_growth_that_levels_off_is_not_an_approach():
-    """On clear sky a forming fragment passes the growth test within its first 2 s of window;
-    as the window fills, its bend down tells it from an approach, whose bend is up."""
+    """On clear sky a forming fragment passes the growth test once its window holds 40
+    detections (2 s); its bend down, there already and clearer as the window fills, tells it
+    from an approach, whose bend is up."""
     seeds = range(8)
     off = TrackerParams(growth_curvature_sigmas=math.inf)
     run = lambda params, seed: _clutter_run(  # noqa: E731
