@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -9,6 +10,7 @@ import pyopencl as cl
 import pytest
 
 import foveacl.runtime.device
+import foveacl.runtime.icd
 import foveacl.runtime.selection
 from foveacl import (
     KernelBuildError,
@@ -17,8 +19,8 @@ from foveacl import (
     list_devices,
     open_device,
 )
-from foveacl.runtime.host_cpu import builds_kernels
-from foveacl.runtime.icd import runtime_libraries, vendors_folder
+from foveacl.runtime.host_cpu import INTEL_CPU_TARGET, builds_kernels, intel_cpu_target
+from foveacl.runtime.icd import register_runtimes, runtime_libraries, vendors_folder
 
 
 def test_default_device_is_pocl_cpu_and_is_reused(monkeypatch):
@@ -125,6 +127,52 @@ def test_optional_runtimes_join_the_icds_the_loader_had(tmp_path, monkeypatch):
     }
     assert vendors_folder(libraries, str(folder)) == folder  # a child process: the same folder
     assert folder.parent.parent == tmp_path / "cache" / "foveacl"
+
+
+def _cpuinfo(vendor: str, flags: str) -> str:
+    """/proc/cpuinfo's text for two processors, the first of ``vendor`` with ``flags``."""
+    first = f"processor\t: 0\nvendor_id\t: {vendor}\nflags\t\t: {flags}\n"
+    return first + "\nprocessor\t: 1\nvendor_id\t: GenuineIntel\nflags\t\t: avx512f\n"
+
+
+@pytest.mark.parametrize(
+    "vendor, flags, target",
+    [
+        ("AuthenticAMD", "fpu avx avx2 fma avx512f avx512dq avx512cd avx512bw avx512vl", "skx"),
+        ("AuthenticAMD", "fpu avx avx2 fma avx512f", "core-avx2"),  # AVX-512 without VL
+        ("AuthenticAMD", "fpu avx avx2 fma", "core-avx2"),
+        ("AuthenticAMD", "fpu sse4_2 avx", None),
+        ("GenuineIntel", "fpu avx avx2 fma avx512f avx512dq avx512cd avx512bw avx512vl", None),
+    ],
+)
+def test_intels_cpu_runtime_is_told_its_target_on_another_vendors_cpu(vendor, flags, target):
+    assert intel_cpu_target(_cpuinfo(vendor, flags)) == target
+
+
+def test_a_cpuinfo_without_flags_names_no_target():
+    assert intel_cpu_target("") is None
+    assert intel_cpu_target("processor\t: 0\nvendor_id\t: AuthenticAMD\n") is None
+
+
+@pytest.mark.parametrize("set_before", [None, "core-avx2"])
+def test_registering_intels_runtime_sets_its_target_unless_set(set_before, tmp_path, monkeypatch):
+    """On an AMD CPU with AVX-512 registering sets the target (``skx``); a value set before
+    stays."""
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text(
+        _cpuinfo("AuthenticAMD", "avx2 fma avx512f avx512dq avx512cd avx512bw avx512vl")
+    )
+    library = tmp_path / "libintelocl.so"
+    library.write_bytes(b"")
+    environment = {"XDG_CACHE_HOME": str(tmp_path / "cache")}
+    if set_before:
+        environment[INTEL_CPU_TARGET] = set_before
+    monkeypatch.setattr(os, "environ", environment)
+    monkeypatch.setattr(foveacl.runtime.icd, "CPUINFO", cpuinfo)
+    monkeypatch.setattr(foveacl.runtime.icd, "_registered", [])
+    monkeypatch.setattr(foveacl.runtime.icd, "runtime_libraries", lambda: {"intel-cpu": library})
+    assert register_runtimes() is not None
+    assert environment[INTEL_CPU_TARGET] == (set_before or "skx")
 
 
 def test_optional_runtimes_are_listed_by_name():

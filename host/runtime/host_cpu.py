@@ -8,8 +8,15 @@ A CPU runtime compiles kernels for the host CPU it recognises.  On a CPU its com
   3.1 (``apt-get install pocl-opencl-icd``) picks the nearest kernel library's target instead, so
   :func:`builds_kernels` lets device selection pass over a PoCL that cannot build and take the
   next one.
-- Intel's OpenCL CPU runtime and FPGA Emulation Platform (2025.0.5) build and run, but print
-  ``SYCL CPU RT Warning: Unknown host CPU.`` on stderr when they load (:data:`RUNTIME_NOTICE`).
+- Intel's OpenCL CPU runtime and FPGA Emulation Platform (2025.0.5) print ``SYCL CPU RT
+  Warning: Unknown host CPU.`` on stderr when they load (:data:`RUNTIME_NOTICE`).  The FPGA
+  emulator builds and runs.  The CPU runtime, left to pick its own target on an AMD EPYC with
+  AVX-512, emits an instruction its code generator cannot select (``Cannot select:
+  X86ISD::VRNDSCALE`` for the cloud-edge probe's ``floor``) and aborts the process with an
+  internal compiler error; told the target by ``CL_CONFIG_CPU_TARGET_ARCH`` it builds.
+  :func:`intel_cpu_target` names that target from the CPU's own flags, and
+  :func:`foveacl.runtime.icd.register_runtimes` sets it for a CPU of another vendor unless the
+  variable is set already.
 """
 
 from __future__ import annotations
@@ -25,6 +32,35 @@ PROBE_SOURCE = "__kernel void probe(__global int *flag) { flag[0] = 1; }"
 RUNTIME_NOTICE = "SYCL CPU RT Warning: "
 """How Intel's runtimes begin the lines they print on stderr while loading, when the CPU is new to
 them: not foveacl's output (the tests of exact stderr leave these lines out)."""
+
+INTEL_CPU_TARGET = "CL_CONFIG_CPU_TARGET_ARCH"
+"""The variable from which Intel's OpenCL CPU runtime takes its target instead of the CPU's
+name."""
+
+INTEL_TARGETS = (
+    ("skx", frozenset({"avx512f", "avx512cd", "avx512bw", "avx512dq", "avx512vl"})),
+    ("core-avx2", frozenset({"avx2", "fma"})),
+)
+"""Intel's target names, widest first, with the CPU flags each needs (Skylake-X's AVX-512, then
+AVX2 with FMA)."""
+
+
+def intel_cpu_target(cpuinfo: str) -> str | None:
+    """The target for Intel's CPU runtime on the CPU ``cpuinfo`` (the text of ``/proc/cpuinfo``)
+    describes: the widest of :data:`INTEL_TARGETS` whose flags its first processor has, where its
+    vendor is not Intel (Intel's runtime knows Intel's CPUs by name); None where it is, or no
+    target fits, or the text names no flags."""
+    fields = {}
+    for line in cpuinfo.splitlines():
+        name, _, value = line.partition(":")
+        if not line.strip():
+            break  # the first processor's block ends
+        fields.setdefault(name.strip(), value.strip())
+    if fields.get("vendor_id", "GenuineIntel") == "GenuineIntel" or "flags" not in fields:
+        return None
+    flags = set(fields["flags"].split())
+    return next((target for target, needs in INTEL_TARGETS if needs <= flags), None)
+
 
 _probed: dict[int, str] = {}
 _probing = threading.Lock()

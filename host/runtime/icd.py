@@ -14,6 +14,11 @@ the loader would have read without it, so no platform seen before disappears.  p
 embedded PoCL is found as before (the loader reads it from pyopencl's own folder, after the
 vendors folder).  Child processes inherit the variable; registering again there finds the same
 libraries and writes the same folder.  ``FOVEACL_OPTIONAL_RUNTIMES=0`` leaves the loader alone.
+
+With Intel's CPU runtime, on a CPU of another vendor, registering also names that runtime's
+target (``CL_CONFIG_CPU_TARGET_ARCH``, from the CPU's flags) unless it is set already: left to
+itself on a CPU it does not know, the runtime's compiler aborts the process
+(:mod:`foveacl.runtime.host_cpu`).
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from foveacl.runtime.host_cpu import INTEL_CPU_TARGET, intel_cpu_target
+
 RUNTIMES = {
     "intel-cpu": "libintelocl.so",
     "intel-fpga-emulator": "libintelocl_emu.so",
@@ -32,6 +39,9 @@ RUNTIMES = {
 
 SYSTEM_VENDORS = Path("/etc/OpenCL/vendors")
 """Where the ICD loader looks when ``OCL_ICD_VENDORS`` is unset."""
+
+CPUINFO = Path("/proc/cpuinfo")
+"""Where Linux describes the host CPU (its vendor and flags)."""
 
 OFF = "FOVEACL_OPTIONAL_RUNTIMES"
 """Set to ``0`` to register nothing."""
@@ -88,7 +98,8 @@ def vendors_folder(libraries: dict[str, Path], previous: str | None) -> Path:
 
 
 def register_runtimes() -> Path | None:
-    """Make the optional runtimes of this environment visible to the ICD loader, once.
+    """Make the optional runtimes of this environment visible to the ICD loader, once (and name
+    the target of Intel's CPU runtime on a CPU of another vendor).
 
     Returns
     -------
@@ -103,5 +114,9 @@ def register_runtimes() -> Path | None:
         return None
     folder = vendors_folder(libraries, os.environ.get("OCL_ICD_VENDORS"))
     os.environ["OCL_ICD_VENDORS"] = str(folder)
+    if "intel-cpu" in libraries and INTEL_CPU_TARGET not in os.environ and CPUINFO.is_file():
+        target = intel_cpu_target(CPUINFO.read_text(errors="replace"))
+        if target:
+            os.environ[INTEL_CPU_TARGET] = target
     _registered.append(folder)
     return folder
