@@ -139,9 +139,8 @@ def _cpuinfo(vendor: str, flags: str) -> str:
     "vendor, flags, target",
     [
         ("AuthenticAMD", "fpu avx avx2 fma avx512f avx512dq avx512cd avx512bw avx512vl", "skx"),
-        ("AuthenticAMD", "fpu avx avx2 fma avx512f", "core-avx2"),  # AVX-512 without VL
-        ("AuthenticAMD", "fpu avx avx2 fma", "core-avx2"),
-        ("AuthenticAMD", "fpu sse4_2 avx", None),
+        ("AuthenticAMD", "fpu avx avx2 fma avx512f", None),  # AVX-512 without VL
+        ("AuthenticAMD", "fpu avx avx2 fma", None),  # the runtime's own choice builds there
         ("GenuineIntel", "fpu avx avx2 fma avx512f avx512dq avx512cd avx512bw avx512vl", None),
     ],
 )
@@ -154,7 +153,7 @@ def test_a_cpuinfo_without_flags_names_no_target():
     assert intel_cpu_target("processor\t: 0\nvendor_id\t: AuthenticAMD\n") is None
 
 
-@pytest.mark.parametrize("set_before", [None, "core-avx2"])
+@pytest.mark.parametrize("set_before", [None, "corei7-avx"])
 def test_registering_intels_runtime_sets_its_target_unless_set(set_before, tmp_path, monkeypatch):
     """On an AMD CPU with AVX-512 registering sets the target (``skx``); a value set before
     stays."""

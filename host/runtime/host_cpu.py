@@ -13,10 +13,10 @@ A CPU runtime compiles kernels for the host CPU it recognises.  On a CPU its com
   emulator builds and runs.  The CPU runtime, left to pick its own target on an AMD EPYC with
   AVX-512, emits an instruction its code generator cannot select (``Cannot select:
   X86ISD::VRNDSCALE`` for the cloud-edge probe's ``floor``) and aborts the process with an
-  internal compiler error; told the target by ``CL_CONFIG_CPU_TARGET_ARCH`` it builds.
-  :func:`intel_cpu_target` names that target from the CPU's own flags, and
-  :func:`foveacl.runtime.icd.register_runtimes` sets it for a CPU of another vendor unless the
-  variable is set already.
+  internal compiler error; told the target by ``CL_CONFIG_CPU_TARGET_ARCH`` (``skx``) it
+  builds.  :func:`intel_cpu_target` names it from the CPU's flags (AVX-512), and
+  :func:`foveacl.runtime.icd.register_runtimes` sets it for such a CPU of another vendor unless
+  the variable is set already.
 """
 
 from __future__ import annotations
@@ -37,19 +37,17 @@ INTEL_CPU_TARGET = "CL_CONFIG_CPU_TARGET_ARCH"
 """The variable from which Intel's OpenCL CPU runtime takes its target instead of the CPU's
 name."""
 
-INTEL_TARGETS = (
-    ("skx", frozenset({"avx512f", "avx512cd", "avx512bw", "avx512dq", "avx512vl"})),
-    ("core-avx2", frozenset({"avx2", "fma"})),
-)
-"""Intel's target names, widest first, with the CPU flags each needs (Skylake-X's AVX-512, then
-AVX2 with FMA)."""
+AVX512_TARGET = ("skx", frozenset({"avx512f", "avx512cd", "avx512bw", "avx512dq", "avx512vl"}))
+"""Intel's name for the Skylake-X target, and the CPU flags of its AVX-512.  Only AVX-512 CPUs
+are named: on AMD CPUs with AVX2 alone the runtime picks a target that builds (``.ci/run`` passed
+on Zen 3), and a target named there would only differ from what it picked."""
 
 
 def intel_cpu_target(cpuinfo: str) -> str | None:
     """The target for Intel's CPU runtime on the CPU ``cpuinfo`` (the text of ``/proc/cpuinfo``)
-    describes: the widest of :data:`INTEL_TARGETS` whose flags its first processor has, where its
-    vendor is not Intel (Intel's runtime knows Intel's CPUs by name); None where it is, or no
-    target fits, or the text names no flags."""
+    describes: :data:`AVX512_TARGET` where its first processor has those flags and its vendor is
+    not Intel (Intel's runtime knows Intel's CPUs by name); None otherwise, or where the text
+    names no flags."""
     fields = {}
     for line in cpuinfo.splitlines():
         name, _, value = line.partition(":")
@@ -58,8 +56,8 @@ def intel_cpu_target(cpuinfo: str) -> str | None:
         fields.setdefault(name.strip(), value.strip())
     if fields.get("vendor_id", "GenuineIntel") == "GenuineIntel" or "flags" not in fields:
         return None
-    flags = set(fields["flags"].split())
-    return next((target for target, needs in INTEL_TARGETS if needs <= flags), None)
+    target, needs = AVX512_TARGET
+    return target if needs <= set(fields["flags"].split()) else None
 
 
 _probed: dict[int, str] = {}

@@ -15,9 +15,9 @@ embedded PoCL is found as before (the loader reads it from pyopencl's own folder
 vendors folder).  Child processes inherit the variable; registering again there finds the same
 libraries and writes the same folder.  ``FOVEACL_OPTIONAL_RUNTIMES=0`` leaves the loader alone.
 
-With Intel's CPU runtime, on a CPU of another vendor, registering also names that runtime's
-target (``CL_CONFIG_CPU_TARGET_ARCH``, from the CPU's flags) unless it is set already: left to
-itself on a CPU it does not know, the runtime's compiler aborts the process
+With Intel's CPU runtime, on an AVX-512 CPU of another vendor, registering also names that
+runtime's target (``CL_CONFIG_CPU_TARGET_ARCH=skx``) unless it is set already: left to itself on
+such a CPU it does not know, the runtime's compiler aborts the process
 (:mod:`foveacl.runtime.host_cpu`).
 """
 
@@ -99,7 +99,7 @@ def vendors_folder(libraries: dict[str, Path], previous: str | None) -> Path:
 
 def register_runtimes() -> Path | None:
     """Make the optional runtimes of this environment visible to the ICD loader, once (and name
-    the target of Intel's CPU runtime on a CPU of another vendor).
+    the target of Intel's CPU runtime on an AVX-512 CPU of another vendor).
 
     Returns
     -------
