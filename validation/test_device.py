@@ -21,6 +21,7 @@ from foveacl import (
 )
 from foveacl.runtime.host_cpu import INTEL_CPU_TARGET, builds_kernels, intel_cpu_target
 from foveacl.runtime.icd import register_runtimes, runtime_libraries, vendors_folder
+from foveacl.runtime.kernel_cache import INTEL_PROFILE, device_defines
 
 
 def test_default_device_is_pocl_cpu_and_is_reused(monkeypatch):
@@ -172,6 +173,19 @@ def test_registering_intels_runtime_sets_its_target_unless_set(set_before, tmp_p
     monkeypatch.setattr(foveacl.runtime.icd, "runtime_libraries", lambda: {"intel-cpu": library})
     assert register_runtimes() is not None
     assert environment[INTEL_CPU_TARGET] == (set_before or "skx")
+
+
+def test_intels_cpu_runtime_builds_into_a_cache_entry_of_its_target(monkeypatch):
+    """The target is part of the build options, so pyopencl's binary cache keeps binaries of
+    two targets apart (one built for another is INVALID_BINARY to the runtime)."""
+    if "intel-cpu" not in runtime_libraries():
+        pytest.skip("foveacl[intel] is not installed: no Intel CPU runtime to build for")
+    device = open_device("intel").device
+    monkeypatch.setenv(INTEL_CPU_TARGET, "skx")
+    assert device_defines(device) == ("-DFOVEACL_INTEL_CPU_TARGET=skx",)
+    monkeypatch.delenv(INTEL_CPU_TARGET)
+    assert device_defines(device) == ()
+    assert INTEL_PROFILE in device_defines(open_device("fpga").device)
 
 
 def test_optional_runtimes_are_listed_by_name():

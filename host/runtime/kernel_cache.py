@@ -12,6 +12,7 @@ are serialised by a lock; the built programs are shared.
 
 from __future__ import annotations
 
+import os
 import threading
 import warnings
 from importlib import resources
@@ -23,6 +24,7 @@ import pyopencl as cl
 
 from foveacl.errors import KernelBuildError
 from foveacl.machine.dimensions import kernel_defines
+from foveacl.runtime.host_cpu import INTEL_CPU_TARGET
 
 BASE_OPTIONS = (
     "-cl-std=CL1.2",
@@ -63,13 +65,20 @@ def device_defines(device: cl.Device) -> tuple[str, ...]:
     (its interpreter lacks LLVM intrinsics such as llvm.abs and llvm.fshl that optimisation
     creates).  An Intel FPGA platform (the FPGA Emulation Platform of ``foveacl[intel]``, or a
     board) gets ``-DFOVEACL_PROFILE_INTEL``: its front end knows the Intel FPGA loop pragmas and
-    attributes, rejects one on the wrong statement and warns of an unknown one.
+    attributes, rejects one on the wrong statement and warns of an unknown one.  Intel's CPU
+    runtime, where ``CL_CONFIG_CPU_TARGET_ARCH`` names its target
+    (:mod:`foveacl.runtime.host_cpu`), gets ``-DFOVEACL_INTEL_CPU_TARGET=<target>``: no kernel
+    reads it, but it puts the target into pyopencl's binary cache key.  A binary built for
+    another target is ``INVALID_BINARY`` to the runtime, and pyopencl's cache then fails every
+    build (a ``KeyError`` on ``PYOPENCL_CACHE_FAILURE_FATAL``) instead of building anew.
     """
     platform = device.platform.name.lower()
     if "oclgrind" in platform:
         return ("-DFOVEACL_LIBRARY_SHUFFLE=1", "-cl-opt-disable")
     if "intel" in platform and "fpga" in platform:
         return (INTEL_PROFILE,)
+    if "intel" in platform and os.environ.get(INTEL_CPU_TARGET):
+        return (f"-DFOVEACL_INTEL_CPU_TARGET={os.environ[INTEL_CPU_TARGET]}",)
     return ()
 
 
