@@ -50,9 +50,9 @@ def intel_cpu_target(cpuinfo: str) -> str | None:
     names no flags."""
     fields = {}
     for line in cpuinfo.splitlines():
-        name, _, value = line.partition(":")
         if not line.strip():
             break  # the first processor's block ends
+        name, _, value = line.partition(":")
         fields.setdefault(name.strip(), value.strip())
     if fields.get("vendor_id", "GenuineIntel") == "GenuineIntel" or "flags" not in fields:
         return None

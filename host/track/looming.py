@@ -144,8 +144,9 @@ class Looming:
         normal = design.T @ design
         if np.linalg.cond(normal) > 1e12:
             return Curvature(0.0, math.inf)
-        coefficients = np.linalg.solve(normal, design.T @ values)
+        inverse = np.linalg.inv(normal)  # for the coefficients and their covariance
+        coefficients = inverse @ (design.T @ values)
         residuals = values - design @ coefficients
         variance = float((residuals**2).sum()) / (len(times) - 3)
-        covariance = np.linalg.inv(normal) * variance * _correlation_inflation(residuals)
+        covariance = inverse * variance * _correlation_inflation(residuals)
         return Curvature(2.0 * float(coefficients[2]), 2.0 * math.sqrt(float(covariance[2, 2])))
