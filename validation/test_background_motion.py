@@ -123,8 +123,9 @@ def test_a_point_moving_with_its_textured_background_is_never_confirmed():
 
 
 def test_a_point_holding_its_bearing_against_a_drifting_background_is_confirmed():
-    # 0.5 deg/s against it: 10 times the rate tolerance, above the chi-square's 8 of them
-    confirmed = _run(Tracker(RIG, 20.0), 80, 0.0, 0.5, 5.0)
+    # 1 deg/s against it: 20 times the rate tolerance, above the 16 of them that the
+    # chi-square asks in front of texture (textured_motion_chi2, 256)
+    confirmed = _run(Tracker(RIG, 20.0), 80, 0.0, 1.0, 5.0)
     hits = TrackerParams().against_background_hits  # the test is taken on that many
     assert confirmed and hits <= confirmed[0] <= hits + 20
 

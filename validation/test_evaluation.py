@@ -428,6 +428,22 @@ def test_an_empty_sky_reads_with_null_ranges(tmp_path):
     assert result.false_tracks == 1 and result.encounters == ()
 
 
+def test_an_empty_skys_plots_draw_without_a_legend_or_a_warning(tmp_path):
+    """No encounter, so no line has a label: matplotlib warns of a legend without artists."""
+    import warnings
+
+    from foveacl.evaluation.plots import detection_rate_by_condition_plot, detection_rate_plot
+
+    write_sequence(tmp_path / "sky", [])
+    stray = [(3, 1, 5, 5, 3, 3)]
+    report = evaluate(tmp_path / "sky", results=_results(tmp_path, {"sky": stray}), workers=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for plot in (detection_rate_plot(report, 500.0),
+                     detection_rate_by_condition_plot(report, 500.0, "visibility")):  # fmt: skip
+            assert plot.startswith(b"\x89PNG")
+
+
 # --- the issue's targets: time to collision, confirmations at 2 km, conditions -----------------
 
 

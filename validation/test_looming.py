@@ -286,9 +286,35 @@ def test_motion_against_the_camera_alone_confirms_only_where_its_share_allows():
     confirmed = moving(None, 0.3)
     assert confirmed and confirmed[0] <= hits
     assert moving(TrackerParams(camera_motion_share=0.0), 0.3) == []
-    # against a textured background of its own the same motion is evidence at any share
-    textured = moving(TrackerParams(camera_motion_share=0.0), 3.0)
+    # against a textured background of its own the same motion is evidence at any share (at the
+    # sky's chi-square: the stronger one in front of texture is the next test's)
+    textured = moving(TrackerParams(camera_motion_share=0.0, textured_motion_chi2=64.0), 3.0)
     assert textured and textured[0] <= hits
+
+
+@pytest.mark.parametrize(
+    "deg_s, texture, params, expected",
+    [
+        (0.6, 3.0, TrackerParams(textured_motion_chi2=64.0), True),  # the rule off
+        (0.6, 3.0, TrackerParams(), False),  # chi-square at most (0.6 / 0.05)^2 = 144 < 256
+        (1.2, 3.0, TrackerParams(), True),  # up to 576
+        (1.2, 3.0, TrackerParams(textured_motion_chi2=math.inf), False),
+        (0.6, 0.3, TrackerParams(), True),  # flat sky: against_background_chi2 (64)
+    ],
+)
+def test_in_front_of_texture_motion_must_be_the_stronger(deg_s, texture, params, expected):
+    """A point that holds its contrast and drifts against its background.  In front of texture
+    (its own background textured, terrain or a cloud's evolving edge) its motion confirms it
+    only at ``textured_motion_chi2`` (256): the rate tolerance (0.05 deg/s) caps the chi-square
+    of 0.6 deg/s at 144, above ``against_background_chi2`` (64) but below that.  On flat sky the
+    same drift against the camera confirms it."""
+    rate_px = deg_s / (RIG.deg_per_px[0] * FPS)
+    confirmed = _clutter_run(
+        params, lambda t: -30.0, rate_px=rate_px, frames=300, texture=lambda frame: texture
+    )
+    assert bool(confirmed) is expected, confirmed
+    if expected:
+        assert confirmed[0] <= 2 * TrackerParams().against_background_hits
 
 
 def test_a_flat_background_without_textured_neighbours_takes_the_cameras_motion():

@@ -412,6 +412,8 @@ def test_bad_frame_rate(fps):
         ({"size_bias_px": 1.0}, "size_bias_px"),
         ({"textured_growth_share": 1.5}, "textured_growth_share"),
         ({"textured_growth_sigmas": -1.0}, "textured_growth_sigmas"),
+        ({"textured_motion_chi2": -1.0}, "textured_motion_chi2"),
+        ({"textured_motion_chi2": math.nan}, "textured_motion_chi2"),
         ({"cluttered_growth_share": -0.1}, "cluttered_growth_share"),
         ({"cluttered_growth_sigmas": -1.0}, "cluttered_growth_sigmas"),
         ({"growth_curvature_sigmas": -1.0}, "growth_curvature_sigmas"),

@@ -37,8 +37,11 @@ def _png(figure: Figure) -> bytes:
     return buffer.getvalue()
 
 
-def _legend(axes, count: int) -> None:
-    if count and count <= 12:
+def _legend(axes) -> None:
+    """A legend of the labelled lines, where there are some and at most 12 (an empty suite's
+    plot has none: matplotlib would warn)."""
+    handles, _labels = axes.get_legend_handles_labels()
+    if 0 < len(handles) <= 12:
         axes.legend(fontsize="small")
 
 
@@ -51,7 +54,7 @@ def detection_rate_plot(report: Report, range_bin: float) -> bytes:
     axes.set(xlabel="range (km)", ylabel="detection rate", ylim=(-0.03, 1.03))
     axes.set_title(f"Detection rate per {range_bin:g} m of range, frames with the intruder in view")
     axes.grid(alpha=0.3)
-    _legend(axes, len(report.sets))
+    _legend(axes)
     return _png(figure)
 
 
@@ -60,26 +63,24 @@ def detection_rate_by_condition_plot(report: Report, range_bin: float, key: str)
     (:attr:`~foveacl.evaluation.truth.GroundTruth.conditions`); empty axes when none names it."""
     figure = Figure(figsize=(7, 4.5), layout="constrained")
     axes = figure.subplots()
-    lines = 0
     for s in report.sets:
         for value, parts in condition_groups(s, key).items():
             bins = summed_range_bins(parts)
-            lines += _plot_rates(axes, bins, range_bin, f"{s.parameters.name}, {key} {value}")
+            _plot_rates(axes, bins, range_bin, f"{s.parameters.name}, {key} {value}")
     axes.set(xlabel="range (km)", ylabel="detection rate", ylim=(-0.03, 1.03))
     axes.set_title(f"Detection rate per {range_bin:g} m of range, by {key}")
     axes.grid(alpha=0.3)
-    _legend(axes, lines)
+    _legend(axes)
     return _png(figure)
 
 
-def _plot_rates(axes, bins: dict[float, tuple[int, int]], range_bin: float, label: str) -> bool:
-    """One line of detection rate per range bin (km at the bins' centres); False when no bin
+def _plot_rates(axes, bins: dict[float, tuple[int, int]], range_bin: float, label: str) -> None:
+    """One line of detection rate per range bin (km at the bins' centres); none when no bin
     holds an annotation."""
     edges = [e for e, (_hits, total) in bins.items() if total]
     if edges:
         axes.plot([(e + range_bin / 2) / 1000 for e in edges],
                   [bins[e][0] / bins[e][1] for e in edges], marker="o", label=label)  # fmt: skip
-    return bool(edges)
 
 
 def first_detection_plot(report: Report) -> bytes:
@@ -114,7 +115,7 @@ def first_detection_plot(report: Report) -> bytes:
     axes.set(ylabel="range (m)")
     axes.set_title("First-detection range per encounter (hollow: never detected; grey: in view)")
     axes.grid(alpha=0.3)
-    _legend(axes, len(report.sets))
+    _legend(axes)
     return _png(figure)
 
 

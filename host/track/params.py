@@ -25,9 +25,14 @@ def _check_number(name: str, value: object, integer: bool) -> None:
         raise InputValueError(f"{name}: expected a finite number, got {value!r}")
 
 
-_MAY_BE_INFINITE = ("background_texture", "textured_growth_sigmas", "growth_curvature_sigmas")
-"""Fields for which ``inf`` turns a test off (no background counts as textured; no growth in
-front of texture confirms; no bend of the growth vetoes it)."""
+_MAY_BE_INFINITE = (
+    "background_texture",
+    "textured_growth_sigmas",
+    "textured_motion_chi2",
+    "growth_curvature_sigmas",
+)
+"""Fields for which ``inf`` turns a test off (no background counts as textured; no growth, and
+no motion, in front of texture confirms; no bend of the growth vetoes it)."""
 
 
 @dataclass(frozen=True)
@@ -80,6 +85,30 @@ class TrackerParams:
         wanders as its cloud evolves, and thousands of candidates are tested every frame.
     against_background_hits : int
         Fewest detections on which that test is taken: 40, 2 s at 20 Hz.
+    textured_motion_chi2 : float
+        The chi-square that a track in front of texture (``textured_growth_share`` of its probed
+        detections with a textured background of their own) must reach instead, where that is the
+        stronger test.  There the reference is the texture's own motion, measured beside the
+        object, and terrain and a cloud's evolving edge do not move as one: features at other
+        depths slide by the own aircraft's parallax, and an edge's centroid wanders as it
+        evolves.  Such a track is tested every frame for up to ``max_pending_frames``, so a
+        chi-square that wanders below ``against_background_chi2`` crosses it in the end.
+        The rate tolerance (``background_rate_tolerance``, 0.05 deg/s) caps a track's
+        chi-square at ``(rate / 0.05)^2``: 64 needs a relative rate above 0.4 deg/s, 256 (the
+        default, 16 standard errors) above 0.8 deg/s.  On dev (24 encounters, 17,910
+        frames) 2 of foveacl's 9 false tracks were confirmed by motion in front of texture, at
+        chi-square 64 and 65 after 68 and 187 detections, and no intruder was: 96 to ``inf``
+        took foveacl's false tracks from 9 to 7, and CMO's through the same tracker from 7 to
+        3 at 128, to 1 at 192 to 512 and to 0 at ``inf``, both with the same intruders
+        confirmed at the same ranges (``bench/evaluation/dev-sweeps.md``); on ``test``
+        CMO's from 7 to 0, on ``empty`` foveacl's from 8 to 6, with the same encounters
+        (``bench/RESULTS.md``).  The cost: an
+        aircraft in front of texture that moves against it by less than 0.8 deg/s (a collision
+        course holds its bearing, and near the direction of flight the terrain slides slowly)
+        is not confirmed while it stays there, since growth is not evidence in front of
+        texture (``textured_growth_sigmas``).
+        ``against_background_chi2`` turns it off; ``inf`` confirms no track in front of
+        texture by its motion.
     camera_motion_share : float
         The largest share of a track's probed detections whose reference was the camera's own
         motion (no textured background behind them or near them) for which motion against the
@@ -201,6 +230,7 @@ class TrackerParams:
     background_texture: float = 1.0
     against_background_chi2: float = 64.0
     against_background_hits: int = 40
+    textured_motion_chi2: float = 256.0
     camera_motion_share: float = 1.0
     background_rate_tolerance: float = 0.05
     background_radius: float = 64.0
@@ -234,8 +264,8 @@ class TrackerParams:
         self._require("ttc_min_points", self.ttc_min_points >= 3, "at least 3")
         self._require("size_bias_px", 0 <= self.size_bias_px < 1, "0 <= value < 1")
         for name in (
-            "background_texture", "against_background_chi2", "background_rate_tolerance",
-            "background_radius",
+            "background_texture", "against_background_chi2", "textured_motion_chi2",
+            "background_rate_tolerance", "background_radius",
         ):  # fmt: skip
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
         self._require("against_background_hits", self.against_background_hits >= 3, "at least 3")

@@ -35,7 +35,10 @@ persists like a distant aircraft: ``clear_surroundings`` 0 asks every track for 
 texture (a track whose own background was textured in a share ``textured_growth_share`` of its
 probed detections) growth must be the stronger, ``textured_growth_sigmas``, by default infinite:
 there the ring contrast follows the cloud behind the object as much as the object, so such a
-track is confirmed only by its motion against that background.  Among clutter (a track with
+track is confirmed only by its motion against that background, and that motion must reach the
+stronger chi-square ``textured_motion_chi2``: terrain's features slide by the own aircraft's
+parallax at their own depths, and a cloud's edge evolves, so the texture beside an object is a
+looser reference than the sky's.  Among clutter (a track with
 clouds or terrain about it in a share ``cluttered_growth_share`` of its probed detections) growth
 must reach ``cluttered_growth_sigmas``: small sunlit puffs and wisps form and brighten beside a
 cloud's edge, so the evidence asked rises with the clutter about a track.
@@ -169,7 +172,8 @@ def may_confirm(
     relative: RelativeMotion, looming: Looming, params: TrackerParams, probed: bool
 ) -> bool:
     """Whether a track may be confirmed as far as its background goes: clear surroundings
-    (``clear_surroundings``), a motion against its reference (``against_background_chi2``), or a
+    (``clear_surroundings``), a motion against its reference (``against_background_chi2``, in
+    front of texture ``textured_motion_chi2`` where that is the stronger), or a
     growth of its contrast (``min_growth`` per second in the window by ``growth_sigmas`` standard
     errors, half ``min_growth`` over its life, :meth:`Looming.lifelong_slope`, and no bend down
     against an approach by ``growth_curvature_sigmas``, :meth:`Looming.curvature`).
@@ -181,10 +185,11 @@ def may_confirm(
         return not probed
     if relative.cluttered_fraction < params.clear_surroundings:
         return True
+    in_front_of_texture = relative.textured_fraction >= params.textured_growth_share
     if (
         relative.measured >= params.against_background_hits
         and relative.camera_fraction <= params.camera_motion_share
-        and relative.chi2() >= params.against_background_chi2
+        and relative.chi2() >= _motion_chi2(params, in_front_of_texture)
     ):
         return True
     if len(looming.samples) < params.growth_min_hits:
@@ -195,11 +200,21 @@ def may_confirm(
     sigmas = params.growth_sigmas
     if relative.cluttered_fraction >= params.cluttered_growth_share:
         sigmas = max(sigmas, params.cluttered_growth_sigmas)  # among clutter: the stronger
-    if relative.textured_fraction >= params.textured_growth_share:
+    if in_front_of_texture:
         sigmas = max(sigmas, params.textured_growth_sigmas)  # in front of texture: the stronger
     if growth.slope < params.min_growth or growth.z < sigmas:
         return False
+    if params.growth_curvature_sigmas == math.inf:
+        return True  # the bend test off: no parabola to fit
     return not looming.curvature().below_looming(growth.slope, params.growth_curvature_sigmas)
+
+
+def _motion_chi2(params: TrackerParams, in_front_of_texture: bool) -> float:
+    """The chi-square that motion against the reference must reach: ``against_background_chi2``,
+    in front of texture ``textured_motion_chi2`` where that is the stronger."""
+    if in_front_of_texture:
+        return max(params.against_background_chi2, params.textured_motion_chi2)
+    return params.against_background_chi2
 
 
 def background_rates(
