@@ -106,6 +106,10 @@ def test_the_dark_object_has_its_contrast():
     (found,) = detector.detect(sky_with_cloud(fragment_column=154))
     assert found.contrast == pytest.approx(-40, abs=4)
     assert found.width == 3 and found.height in (2, 3)  # 3 x 2, or closed to 3 x 3
+    # the ring's deviation, which the tracker takes as the contrast's noise scale: the score
+    # is |contrast| / (1 + deviation)
+    assert found.ring_deviation is not None and found.ring_deviation >= 0
+    assert found.score == pytest.approx(abs(found.contrast) / (1 + found.ring_deviation))
 
 
 def test_cmo_keeps_small_objects_and_drops_straight_edges():
@@ -120,6 +124,7 @@ def test_cmo_keeps_small_objects_and_drops_straight_edges():
     assert response[50, 20] == 50 and not dark[50, 20]
     found = detector.detect(frame)
     assert [(d.x, d.y, d.contrast) for d in found] == [(20.5, 50.5, 50.0), (11.0, 21.0, -40.0)]
+    assert all(d.ring_deviation is None for d in found)  # CMO measures no ring
 
 
 def test_cmo_rejects_an_even_structuring_element():
@@ -237,7 +242,7 @@ def merged_one_by_one(boxes: list[list[float]], gap: float) -> list[list[float]]
                 box = [
                     min(box[0], other[0]), min(box[1], other[1]),
                     max(box[2], other[2]), max(box[3], other[3]),
-                    strongest[4], max(box[5], other[5]),
+                    strongest[4], max(box[5], other[5]), *strongest[6:],
                 ]  # fmt: skip
             else:
                 kept.append(other)
@@ -271,6 +276,17 @@ def test_merging_boxes_follows_its_definition(seed: int) -> None:
     assert merged == merged_one_by_one(boxes, 6.0)
     assert [4000, -3, 4009, 6, 3.0, 0.3] in merged  # the third joined the union
     assert [4028, -3, 4029, -2, 3.0, 0.3] in merged  # came first: alone
+
+
+def test_a_merged_box_keeps_the_stronger_objects_ring_deviation() -> None:
+    """What follows the score (the detector's ring deviation) goes with the stronger contrast."""
+    boxes = [
+        [0, 0, 4, 4, -20.0, 3.0, 1.5],
+        [5, 0, 8, 3, 30.0, 2.0, 4.0],
+        [50, 0, 52, 2, 9.0, 1.0, 2.0],
+    ]
+    assert merge_boxes(boxes, 4.0) == [[0, 0, 8, 4, 30.0, 3.0, 4.0], [50, 0, 52, 2, 9.0, 1.0, 2.0]]
+    assert merge_boxes(boxes, 4.0) == merged_one_by_one(boxes, 4.0)
 
 
 def test_merging_many_lone_boxes_keeps_them_and_their_order() -> None:

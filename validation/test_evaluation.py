@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import cv2
 import numpy as np
@@ -14,6 +15,7 @@ from foveacl.evaluation.evaluation import evaluate
 from foveacl.evaluation.groundtruth import discover, load_aot, load_sequence
 from foveacl.evaluation.matching import MATCH_IOU, extended_iou, grown_iou, iou
 from foveacl.evaluation.metrics import Rule, evaluate_sequence
+from foveacl.evaluation.plots import detection_rate_by_condition_plot, detection_rate_plot
 from foveacl.evaluation.results import load_results
 from foveacl.evaluation.sweep import plan
 
@@ -430,10 +432,6 @@ def test_an_empty_sky_reads_with_null_ranges(tmp_path):
 
 def test_an_empty_skys_plots_draw_without_a_legend_or_a_warning(tmp_path):
     """No encounter, so no line has a label: matplotlib warns of a legend without artists."""
-    import warnings
-
-    from foveacl.evaluation.plots import detection_rate_by_condition_plot, detection_rate_plot
-
     write_sequence(tmp_path / "sky", [])
     stray = [(3, 1, 5, 5, 3, 3)]
     report = evaluate(tmp_path / "sky", results=_results(tmp_path, {"sky": stray}), workers=1)

@@ -10,7 +10,7 @@ import pytest
 
 from foveacl.detect.detection import BackgroundMotion, Detection
 from foveacl.frontend.rig import CameraRig
-from foveacl.track.looming import CURVATURE_MIN_POINTS, Curvature, Looming
+from foveacl.track.looming import CURVATURE_MIN_POINTS, DEVIATION_FLOOR, Curvature, Looming
 from foveacl.track.params import TrackerParams
 from foveacl.track.relative_motion import background_rates
 from foveacl.track.tracker import Tracker
@@ -105,6 +105,29 @@ def test_a_bend_below_an_approach_is_below_by_its_standard_errors():
     assert Curvature(-1e-6, 0.0).below_looming(-0.5, 0.0)  # a fall looms as no growth at all
 
 
+@pytest.mark.parametrize("noise, deviation", [(2.0, 2.0), (6.0, 2.0), (1.0, 4.0)])
+def test_the_scatter_is_the_contrasts_rms_about_the_fit_in_ring_deviations(rng, noise, deviation):
+    looming = Looming(window_s=8.0)
+    for frame in range(160):
+        t = frame / FPS
+        looming.add(t, _approach_contrast(t) + rng.normal(0, noise), deviation)
+    assert looming.scatter() == pytest.approx(noise / deviation, rel=0.15)
+
+
+def test_without_ring_deviations_or_points_there_is_no_scatter():
+    looming = Looming(window_s=8.0)
+    for frame in range(3):
+        looming.add(frame / FPS, -30.0 - frame, 2.0)
+    assert looming.scatter() is None  # 3 points
+    looming.add(3 / FPS, -40.0, None)
+    assert looming.scatter() is None  # one detection without a ring deviation
+    flat = Looming(window_s=8.0)
+    for frame in range(10):
+        flat.add(frame / FPS, -30.0 + (-1) ** frame, 0.0)
+    # |c| 29, 31, 29, ...: second differences of 4, and the floor for the deviation
+    assert flat.scatter() == pytest.approx(4.0 / math.sqrt(6.0) / DEVIATION_FLOOR)
+
+
 def test_the_window_keeps_only_recent_contrasts():
     looming = Looming(window_s=1.0)
     for frame in range(100):
@@ -114,19 +137,19 @@ def test_the_window_keeps_only_recent_contrasts():
 
 def _clutter_run(
     params: TrackerParams | None, contrast, rate_px: float = 0.0, frames: int = 160,
-    texture=lambda frame: 0.3, surroundings: float = 3.0,
+    texture=lambda frame: 0.3, surroundings: float = 3.0, ring_deviation: float | None = None,
 ):  # fmt: skip
     """A point at (200 + rate t, 200) among clouds (``surroundings`` 3; clear sky: 0.3), the
     camera still; ``contrast(t)`` its contrast (None: not detected in that frame),
-    ``texture(frame)`` its own background's (flat sky: 0.3).  Returns the frames with a
-    confirmed track."""
+    ``texture(frame)`` its own background's (flat sky: 0.3), ``ring_deviation`` the detector's
+    (None: not reported).  Returns the frames with a confirmed track."""
     tracker = Tracker(RIG, FPS, params)
     confirmed = []
     for frame in range(1, frames + 1):
         background = BackgroundMotion(0.0, 0.0, texture(frame), 0.0, 0.0, surroundings)
         value = contrast(frame / FPS)
         seen = [] if value is None else [
-            Detection(200 + rate_px * frame, 200, 2, 2, value, 10, background)
+            Detection(200 + rate_px * frame, 200, 2, 2, value, 10, background, ring_deviation)
         ]  # fmt: skip
         if tracker.update(frame, seen):
             confirmed.append(frame)
@@ -233,11 +256,38 @@ def test_the_bend_costs_a_noisy_approach_little(noise_sigma):
     assert delays.count(0) >= 6, delays
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_a_growth_that_scatters_beyond_the_noise_is_not_an_approach(seed):
+    """An approach from 2 km on clear sky, its contrast's noise 2 gray levels and its ring's
+    deviation 2: confirmed at once (growth_min_hits).  The same growth scattering by 6 (a
+    fragment whose shape changes from frame to frame) grows past the z asked a little later, but
+    is 3 ring deviations of scatter: not confirmed by default, only with ``growth_scatter`` off;
+    nor is a ring deviation missing (the detector reports none) a reason to refuse it."""
+    jitter = np.random.default_rng(seed).normal(0, 1, 400)
+    hits = TrackerParams().growth_min_hits
+
+    def run(params, noise, deviation=2.0):
+        def contrast(t):
+            return _approach_contrast(t, start_range=2000.0) + noise * jitter[round(t * FPS)]
+
+        return _clutter_run(
+            params, contrast, frames=300, surroundings=0.3, ring_deviation=deviation
+        )
+
+    approach = run(None, 2.0)
+    assert approach and approach[0] <= hits + 5
+    assert run(None, 6.0) == []
+    off = run(TrackerParams(growth_scatter=math.inf), 6.0)
+    unreported = run(None, 6.0, deviation=None)
+    assert off and unreported and off[0] == unreported[0] > approach[0]
+
+
 def _far_approach_range(surroundings: float, seed: int) -> float:
     """The range (m) at which an aircraft seen from 4 km is confirmed: closing at 100 m/s, its
     contrast 30 gray levels at 1 km times ``(1 km / R)^2`` and Koschmieder's transmission at 20 km
-    visibility, plus noise of 1.5 (under 1.5 standard deviations beyond 3 km), detected in every
-    frame where ``|c| > 1``; NaN when it is not confirmed before 300 m."""
+    visibility, plus noise of 1.5 (under 1.5 standard deviations beyond 3 km), the ring's
+    deviation the same noise, detected in every frame where ``|c| > 1``; NaN when it is not
+    confirmed before 300 m."""
 
     def distance(t: float) -> float:
         return 4000.0 - 100.0 * t
@@ -250,7 +300,9 @@ def _far_approach_range(surroundings: float, seed: int) -> float:
         value = 30.0 * (1000.0 / distance(t)) ** 2 * transmission + noise[round(t * FPS) - 1]
         return value if abs(value) > 1 else None
 
-    confirmed = _clutter_run(None, contrast, frames=frames, surroundings=surroundings)
+    confirmed = _clutter_run(
+        None, contrast, frames=frames, surroundings=surroundings, ring_deviation=1.5
+    )
     return distance(confirmed[0] / FPS) if confirmed else math.nan
 
 

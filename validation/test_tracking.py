@@ -414,6 +414,8 @@ def test_bad_frame_rate(fps):
         ({"textured_growth_sigmas": -1.0}, "textured_growth_sigmas"),
         ({"textured_motion_chi2": -1.0}, "textured_motion_chi2"),
         ({"textured_motion_chi2": math.nan}, "textured_motion_chi2"),
+        ({"growth_scatter": -1.0}, "growth_scatter"),
+        ({"growth_scatter": math.nan}, "growth_scatter"),
         ({"cluttered_growth_share": -0.1}, "cluttered_growth_share"),
         ({"cluttered_growth_sigmas": -1.0}, "cluttered_growth_sigmas"),
         ({"growth_curvature_sigmas": -1.0}, "growth_curvature_sigmas"),
@@ -445,6 +447,10 @@ def test_bad_frames_and_detections():
         bad = dataclasses.replace(good, **{field: value})
         with pytest.raises(ValueError, match=rf"detections\[1\]\.{field}: expected a finite"):
             tracker.update(6, [good, bad])
+    for value in (-1.0, math.nan, "2"):
+        bad = dataclasses.replace(good, ring_deviation=value)
+        with pytest.raises(ValueError, match=r"detections\[0\]\.ring_deviation: expected None"):
+            tracker.update(6, [bad])
     with pytest.raises(ValueError, match=r"detections\[0\]: expected a box of at least 1"):
         tracker.update(6, [dataclasses.replace(good, height=0.5)])
     with pytest.raises(ValueError, match=r"detections\[0\]: expected a Detection"):

@@ -56,6 +56,11 @@ class Detection:
     background : BackgroundMotion or None
         How the background around it moved, when the detector compared this frame with an
         earlier one.
+    ring_deviation : float or None
+        The standard deviation of the background on a ring about the object, gray levels, where
+        the detector measures one (the fovea detector's cloud-edge ring; None for CMO): the
+        scale of the noise on ``contrast``, which the tracker's growth test compares the
+        contrast's scatter with.
     """
 
     x: float
@@ -65,6 +70,7 @@ class Detection:
     contrast: float
     score: float
     background: BackgroundMotion | None = None
+    ring_deviation: float | None = None
 
 
 def exclusion_radius(detection: Detection) -> float:

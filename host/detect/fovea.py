@@ -234,11 +234,11 @@ class FoveaDetector:
     ) -> list[Detection]:
         """The objects ``keep`` marks (those that passed :meth:`_tests`), in frame pixels,
         merged."""
-        kept = []  # x0, y0, x1, y1, contrast, score
+        kept = []  # x0, y0, x1, y1, contrast, score, ring deviation
         for index in np.flatnonzero(keep):
             x0, y0, w, h = boxes[index]
             score = abs(contrast[index]) / (1.0 + deviation[index])
-            kept.append([x0, y0, x0 + w, y0 + h, contrast[index], score])
+            kept.append([x0, y0, x0 + w, y0 + h, contrast[index], score, deviation[index]])
         return [
             Detection(
                 float(x0 + x1) / 2,
@@ -247,8 +247,9 @@ class FoveaDetector:
                 float(y1 - y0),
                 float(c),
                 float(s),
+                ring_deviation=float(d),
             )
-            for x0, y0, x1, y1, c, s in merge_boxes(kept, self.params.merge_gap)
+            for x0, y0, x1, y1, c, s, d in merge_boxes(kept, self.params.merge_gap)
         ]
 
     def _tests(self, stats: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -268,15 +269,16 @@ class FoveaDetector:
 
 
 def merge_boxes(boxes: list[list[float]], gap: float) -> list[list[float]]:
-    """The boxes ``[x0, y0, x1, y1, contrast, score]``, each united in turn with every box
+    """The boxes ``[x0, y0, x1, y1, contrast, score, *rest]``, each united in turn with every box
     merged so far that lies less than ``gap`` pixels away.
 
     Box by box, the merged boxes are walked in order and each one near the new box joins it (the
-    union keeps the stronger contrast and score), so a box that has grown may reach the next: the
-    same object seen by two overlapping foveas, and the fragments of one aircraft (fuselage and
-    wing tips far away), become one detection.  The walk jumps from one near box to the next,
-    each found over every box at once in NumPy: a frame of hundreds of objects (a cloud deck's
-    edge) costs a few array operations a box, not a quadratic walk.
+    union keeps the stronger contrast with what follows the score, and the higher score), so a
+    box that has grown may reach the next: the same object seen by two overlapping foveas, and
+    the fragments of one aircraft (fuselage and wing tips far away), become one detection.  The
+    walk jumps from one near box to the next, each found over every box at once in NumPy: a
+    frame of hundreds of objects (a cloud deck's edge) costs a few array operations a box, not a
+    quadratic walk.
     """
     merged: list[list[float]] = []
     low = np.empty((len(boxes), 2))  # the merged boxes' x0, y0, in their order
@@ -311,11 +313,12 @@ def merge_boxes(boxes: list[list[float]], gap: float) -> list[list[float]]:
 
 
 def _unite(box: list[float], other: list[float]) -> list[float]:
-    """The union of two boxes, with the stronger contrast (``box``'s on a tie) and score."""
+    """The union of two boxes, with the stronger contrast (``box``'s on a tie) and what follows
+    the score (the stronger object's ring deviation), and the higher score."""
     strongest = box if abs(box[4]) >= abs(other[4]) else other
     return [
         min(box[0], other[0]), min(box[1], other[1]), max(box[2], other[2]),
-        max(box[3], other[3]), strongest[4], max(box[5], other[5]),
+        max(box[3], other[3]), strongest[4], max(box[5], other[5]), *strongest[6:],
     ]  # fmt: skip
 
 

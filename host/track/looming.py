@@ -30,6 +30,14 @@ the square of the point target's ``2 / tau``: a looming track's ``ln|c|`` bends 
 that rises as its cloud forms or as a gap opens beside it rises and levels off: it bends down.
 The parabola through the window's points gives the bend and its standard error, inflated for the
 residuals' correlation as the slope's is.
+The contrast's scatter, :meth:`Looming.scatter`: an unresolved aircraft's contrast in one frame is
+its looming curve plus the sensor's noise on its core and on its ring's mean, about one ring
+deviation (the detector's noise scale about the object, where it reports one); a fragment's
+contrast follows its shape and the cloud's texture behind it as they evolve, frame by frame, by
+more.  The scatter is the standard deviation of ``|contrast|`` from frame to frame, from its second
+differences (their RMS over sqrt 6 is the noise's standard deviation for independent noise, and is
+blind to a smooth trend such as the looming curve itself), in units of the window's median ring
+deviation (at least :data:`DEVIATION_FLOOR`).
 """
 
 from __future__ import annotations
@@ -75,6 +83,10 @@ class Curvature:
         return self.value < max(slope, 0.0) ** 2 / 2 - sigmas * self.sigma
 
 
+DEVIATION_FLOOR = 0.5
+"""Gray levels: the least ring deviation the scatter is measured in (an 8-bit ring on a flat sky
+after compression can read almost 0)."""
+
 CURVATURE_MIN_POINTS = 5
 """Fewest points of a window whose parabola has a bend with a standard error (two degrees of
 freedom left)."""
@@ -96,13 +108,18 @@ class Looming:
     lifelong: LineSums = field(default_factory=lambda: LineSums(1))
     """Every ``(t, ln|contrast|)`` of the track's life, t from its first detection."""
     first_time: float | None = None
+    deviations: deque[float] = field(default_factory=deque)
+    """The window's ring deviations, one per sample (NaN where the detector reported none)."""
 
-    def add(self, time: float, contrast: float) -> None:
-        """One detection's ``contrast`` (gray levels, either sign, not 0) at ``time`` (s)."""
+    def add(self, time: float, contrast: float, ring_deviation: float | None = None) -> None:
+        """One detection's ``contrast`` (gray levels, either sign, not 0) at ``time`` (s), with
+        its ring deviation where the detector measures one."""
         value = math.log(max(abs(contrast), 1e-6))
         self.samples.append((time, value))
+        self.deviations.append(math.nan if ring_deviation is None else float(ring_deviation))
         while self.samples and self.samples[0][0] <= time - self.window_s:
             self.samples.popleft()
+            self.deviations.popleft()
         if self.first_time is None:
             self.first_time = time
         self.lifelong.add(time - self.first_time, (value,))
@@ -131,6 +148,18 @@ class Looming:
         variance = float((residuals**2).sum()) / (len(times) - 2)
         inflation = _correlation_inflation(residuals)
         return Growth(slope, math.sqrt(variance * inflation / spread), len(times))
+
+    def scatter(self) -> float | None:
+        """The window's ``|contrast|`` scatter from frame to frame, the RMS of its second
+        differences over sqrt 6, over the median of its ring deviations (at least
+        :data:`DEVIATION_FLOOR`); None with fewer than 4 points or where a detection had no ring
+        deviation."""
+        if len(self.samples) < 4 or any(map(math.isnan, self.deviations)):
+            return None
+        contrast = np.exp(np.asarray(self.samples)[:, 1])
+        second = contrast[2:] - 2.0 * contrast[1:-1] + contrast[:-2]
+        noise = math.sqrt(float(np.mean(second**2)) / 6.0)
+        return noise / max(float(np.median(np.asarray(self.deviations))), DEVIATION_FLOOR)
 
     def curvature(self) -> Curvature:
         """The bend of the window's ``(time, ln|contrast|)``: the second derivative of the

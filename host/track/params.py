@@ -30,9 +30,10 @@ _MAY_BE_INFINITE = (
     "textured_growth_sigmas",
     "textured_motion_chi2",
     "growth_curvature_sigmas",
+    "growth_scatter",
 )
 """Fields for which ``inf`` turns a test off (no background counts as textured; no growth, and
-no motion, in front of texture confirms; no bend of the growth vetoes it)."""
+no motion, in front of texture confirms; no bend of the growth, nor its scatter, vetoes it)."""
 
 
 @dataclass(frozen=True)
@@ -102,11 +103,10 @@ class TrackerParams:
         3 at 128, to 1 at 192 to 512 and to 0 at ``inf``, both with the same intruders
         confirmed at the same ranges (``bench/evaluation/dev-sweeps.md``); on ``test``
         CMO's from 7 to 0, on ``empty`` foveacl's from 8 to 6, with the same encounters
-        (``bench/RESULTS.md``).  The cost: an
-        aircraft in front of texture that moves against it by less than 0.8 deg/s (a collision
-        course holds its bearing, and near the direction of flight the terrain slides slowly)
-        is not confirmed while it stays there, since growth is not evidence in front of
-        texture (``textured_growth_sigmas``).
+        (``bench/RESULTS.md``).  The cost: an aircraft in front of texture that moves against
+        it by less than 0.8 deg/s (a collision course holds its bearing, and near the
+        direction of flight the terrain slides slowly) is not confirmed while it stays there,
+        since growth is not evidence in front of texture (``textured_growth_sigmas``).
         ``against_background_chi2`` turns it off; ``inf`` confirms no track in front of
         texture by its motion.
     camera_motion_share : float
@@ -197,6 +197,21 @@ class TrackerParams:
         errors below an approach's bend, and for CMO a crossing Cessna near its closest approach,
         where the range rate, and with it the growth, falls; ``empty`` 9 to 8
         (``bench/RESULTS.md``).  ``inf`` turns it off.
+    growth_scatter : float
+        Nor does a growth whose contrasts scatter about it by more than this many ring
+        deviations (:meth:`~foveacl.track.looming.Looming.scatter`: the frame-to-frame standard
+        deviation of ``|contrast|`` in the window, from its second differences, over the
+        window's median ring deviation), where
+        the detector reports ring deviations (foveacl's does; CMO's response has none, so its
+        tracks are not tested).  An unresolved aircraft's contrast is its looming curve plus
+        the sensor's noise on its core and its ring's mean, about one ring deviation; a cloud's
+        fragment's follows its shape and the texture behind it as they evolve, by more.  On dev
+        (24 encounters, 17,910 frames), at confirmation without the test, the intruders'
+        scatter was 0.87 to 1.57 ring deviations (median 1.06), that of the false tracks
+        confirmed by growth 1.45 to 2.93 (median 2.29); 2.5 took the false tracks from 7 to 6,
+        2 to 3, 1.75 to 2, all three with the same 9 intruders at the same ranges, and 1.5 to
+        1 with the median first range 1,037 to 999 m.  2, the default, keeps a margin above
+        the intruders' (``bench/evaluation/dev-sweeps.md``).  ``inf`` turns it off.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against
@@ -243,6 +258,7 @@ class TrackerParams:
     cluttered_growth_share: float = 0.75
     cluttered_growth_sigmas: float = 10.0
     growth_curvature_sigmas: float = 1.0
+    growth_scatter: float = 2.0
     clear_surroundings: float = 0.0
     max_pending_frames: int = 600
 
@@ -273,7 +289,7 @@ class TrackerParams:
         self._require("growth_min_hits", self.growth_min_hits >= 4, "at least 4")
         for name in (
             "min_growth", "growth_sigmas", "textured_growth_sigmas", "cluttered_growth_sigmas",
-            "growth_curvature_sigmas", "clear_surroundings",
+            "growth_curvature_sigmas", "growth_scatter", "clear_surroundings",
         ):  # fmt: skip
             self._require(name, getattr(self, name) >= 0, "a value >= 0")
         for name in ("textured_growth_share", "cluttered_growth_share", "camera_motion_share"):

@@ -175,8 +175,9 @@ def may_confirm(
     (``clear_surroundings``), a motion against its reference (``against_background_chi2``, in
     front of texture ``textured_motion_chi2`` where that is the stronger), or a
     growth of its contrast (``min_growth`` per second in the window by ``growth_sigmas`` standard
-    errors, half ``min_growth`` over its life, :meth:`Looming.lifelong_slope`, and no bend down
-    against an approach by ``growth_curvature_sigmas``, :meth:`Looming.curvature`).
+    errors, half ``min_growth`` over its life, :meth:`Looming.lifelong_slope`, no bend down
+    against an approach by ``growth_curvature_sigmas``, :meth:`Looming.curvature`, and no more
+    scatter about it than ``growth_scatter`` ring deviations, :meth:`Looming.scatter`).
 
     ``probed``: the detector reports backgrounds, so three of the track's detections must have
     been probed first.  The cheap tests come first: most candidates fail one of them.
@@ -192,6 +193,13 @@ def may_confirm(
         and relative.chi2() >= _motion_chi2(params, in_front_of_texture)
     ):
         return True
+    return _looms(relative, looming, params, in_front_of_texture)
+
+
+def _looms(
+    relative: RelativeMotion, looming: Looming, params: TrackerParams, in_front_of_texture: bool
+) -> bool:
+    """The growth tests of :func:`may_confirm`, the cheap ones first."""
     if len(looming.samples) < params.growth_min_hits:
         return False
     if looming.lifelong_slope() < params.min_growth / 2:
@@ -204,6 +212,10 @@ def may_confirm(
         sigmas = max(sigmas, params.textured_growth_sigmas)  # in front of texture: the stronger
     if growth.slope < params.min_growth or growth.z < sigmas:
         return False
+    if params.growth_scatter < math.inf:
+        scatter = looming.scatter()
+        if scatter is not None and scatter > params.growth_scatter:
+            return False
     if params.growth_curvature_sigmas == math.inf:
         return True  # the bend test off: no parabola to fit
     return not looming.curvature().below_looming(growth.slope, params.growth_curvature_sigmas)

@@ -83,8 +83,10 @@ from foveacl.track.relative_motion import (
 )
 from foveacl.track.report import TrackReport
 
-_NUMBER_FIELDS = tuple(f.name for f in fields(Detection) if f.name != "background")
-"""A detection's numbers; ``background`` is optional, and the detector's own record."""
+_OPTIONAL_FIELDS = ("background", "ring_deviation")
+_NUMBER_FIELDS = tuple(f.name for f in fields(Detection) if f.name not in _OPTIONAL_FIELDS)
+"""A detection's numbers; ``background`` and ``ring_deviation`` are optional, the detector's
+own records."""
 _numbers_of = attrgetter(*_NUMBER_FIELDS)
 
 
@@ -131,7 +133,7 @@ class _Track:
         self.misses = 0
         self.recent.append(True)
         self.sizes.append((time, size))
-        self.looming.add(time, detection.contrast)
+        self.looming.add(time, detection.contrast, detection.ring_deviation)
         self.relative.add(
             time, (float(position[0]), float(position[1])), background_rate,
             cluttered(detection, self.params), textured(detection, self.params),
@@ -228,6 +230,12 @@ class Tracker:
                     raise InputValueError(
                         f"detections[{index}].{name}: expected a finite number, got {value!r}"
                     )
+            deviation = detection.ring_deviation
+            if deviation is not None and not (_finite_number(deviation) and deviation >= 0):
+                raise InputValueError(
+                    f"detections[{index}].ring_deviation: expected None or a finite number >= 0, "
+                    f"got {deviation!r}"
+                )
             if detection.width < 1 or detection.height < 1:
                 raise InputValueError(
                     f"detections[{index}]: expected a box of at least 1 x 1 pixels, got "
