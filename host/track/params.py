@@ -199,19 +199,21 @@ class TrackerParams:
         (``bench/RESULTS.md``).  ``inf`` turns it off.
     growth_scatter : float
         Nor does a growth whose contrasts scatter about it by more than this many ring
-        deviations (:meth:`~foveacl.track.looming.Looming.scatter`: the frame-to-frame standard
-        deviation of ``|contrast|`` in the window, from its second differences, over the
-        window's median ring deviation), where
-        the detector reports ring deviations (foveacl's does; CMO's response has none, so its
-        tracks are not tested).  An unresolved aircraft's contrast is its looming curve plus
-        the sensor's noise on its core and its ring's mean, about one ring deviation; a cloud's
-        fragment's follows its shape and the texture behind it as they evolve, by more.  On dev
+        deviations (:meth:`~foveacl.track.looming.Looming.scatter`: the standard deviation of
+        ``|contrast|`` from one detection to the next in the window, from its second
+        differences, over the window's median ring deviation), where the detector reports ring
+        deviations (foveacl's does; CMO's response has none, so its tracks are not tested).
+        An unresolved aircraft's contrast is its looming curve plus the sensor's noise on its
+        core and its ring's mean, about one ring deviation; a cloud's fragment's follows its
+        shape and the texture behind it as they evolve, by more.  On dev
         (24 encounters, 17,910 frames), at confirmation without the test, the intruders'
         scatter was 0.87 to 1.57 ring deviations (median 1.06), that of the false tracks
         confirmed by growth 1.45 to 2.93 (median 2.29); 2.5 took the false tracks from 7 to 6,
         2 to 3, 1.75 to 2, all three with the same 9 intruders at the same ranges, and 1.5 to
         1 with the median first range 1,037 to 999 m.  2, the default, keeps a margin above
-        the intruders' (``bench/evaluation/dev-sweeps.md``).  ``inf`` turns it off.
+        the intruders' (``bench/evaluation/dev-sweeps.md``).  On ``test`` it took foveacl's
+        false tracks from 13 to 7 and on ``empty`` from 6 to 4, every encounter confirmed at
+        the range it was before (``bench/RESULTS.md``).  ``inf`` turns it off.
     clear_surroundings : float
         A track fewer than this share of whose detections had clutter about them is confirmed
         by its detections alone (M-of-N).  0, the default, asks every track for motion against

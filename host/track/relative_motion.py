@@ -41,7 +41,11 @@ parallax at their own depths, and a cloud's edge evolves, so the texture beside 
 looser reference than the sky's.  Among clutter (a track with
 clouds or terrain about it in a share ``cluttered_growth_share`` of its probed detections) growth
 must reach ``cluttered_growth_sigmas``: small sunlit puffs and wisps form and brighten beside a
-cloud's edge, so the evidence asked rises with the clutter about a track.
+cloud's edge, so the evidence asked rises with the clutter about a track.  Nor does a growth
+confirm that bends down against an approach (``growth_curvature_sigmas``) or whose contrast
+scatters by more than ``growth_scatter`` ring deviations (:meth:`Looming.scatter`): an aircraft's
+contrast varies by the sensor's noise about its looming curve, a fragment's by its changing
+shape.
 """
 
 from __future__ import annotations
