@@ -106,7 +106,7 @@ def test_a_bend_below_an_approach_is_below_by_its_standard_errors():
 
 
 @pytest.mark.parametrize("noise, deviation", [(2.0, 2.0), (6.0, 2.0), (1.0, 4.0)])
-def test_the_scatter_is_the_contrasts_rms_about_the_fit_in_ring_deviations(rng, noise, deviation):
+def test_the_scatter_is_the_contrasts_noise_in_ring_deviations(rng, noise, deviation):
     looming = Looming(window_s=8.0)
     for frame in range(160):
         t = frame / FPS

@@ -59,9 +59,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Sequence
-from dataclasses import fields
 from numbers import Integral, Real
-from operator import attrgetter
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -70,6 +68,7 @@ from foveacl.detect.detection import Detection
 from foveacl.errors import InputTypeError, InputValueError
 from foveacl.frontend.rig import CameraRig
 from foveacl.track.approach import fit_approach
+from foveacl.track.detection_checks import check_detections
 from foveacl.track.kalman import KalmanBank
 from foveacl.track.looming import Looming
 from foveacl.track.params import TrackerParams
@@ -82,19 +81,6 @@ from foveacl.track.relative_motion import (
     textured,
 )
 from foveacl.track.report import TrackReport
-
-_OPTIONAL_FIELDS = ("background", "ring_deviation")
-_NUMBER_FIELDS = tuple(f.name for f in fields(Detection) if f.name not in _OPTIONAL_FIELDS)
-"""A detection's numbers; ``background`` and ``ring_deviation`` are optional, the detector's
-own records."""
-_numbers_of = attrgetter(*_NUMBER_FIELDS)
-
-
-def _finite_number(value: object) -> bool:
-    """Whether ``value`` is a finite real number (``type`` first: a float is the common case,
-    and the check against the ABC costs far more)."""
-    return (type(value) is float or isinstance(value, Real)) and math.isfinite(value)
-
 
 _UNASSIGNABLE = 1e12
 """Cost of a pair outside the gate, so that the assignment never prefers one."""
@@ -208,7 +194,7 @@ class Tracker:
                 f"got {frame!r}"
             )
         detections = list(detections)
-        self._check(detections)
+        check_detections(detections)
         self._probed_backgrounds |= any(d.background is not None for d in detections)
         for skipped in range(self._last_frame + 1, frame):
             if not self._tracks:
@@ -216,31 +202,6 @@ class Tracker:
             self._step(skipped, [])
         self._last_frame = int(frame)
         return self._step(int(frame), detections)
-
-    @staticmethod
-    def _check(detections: list[Detection]) -> None:
-        """Raise unless each detection is a Detection of finite values, its box 1 x 1 or more."""
-        for index, detection in enumerate(detections):
-            if not isinstance(detection, Detection):
-                raise InputTypeError(
-                    f"detections[{index}]: expected a Detection, got {type(detection).__name__}"
-                )
-            for name, value in zip(_NUMBER_FIELDS, _numbers_of(detection), strict=True):
-                if not _finite_number(value):
-                    raise InputValueError(
-                        f"detections[{index}].{name}: expected a finite number, got {value!r}"
-                    )
-            deviation = detection.ring_deviation
-            if deviation is not None and not (_finite_number(deviation) and deviation >= 0):
-                raise InputValueError(
-                    f"detections[{index}].ring_deviation: expected None or a finite number >= 0, "
-                    f"got {deviation!r}"
-                )
-            if detection.width < 1 or detection.height < 1:
-                raise InputValueError(
-                    f"detections[{index}]: expected a box of at least 1 x 1 pixels, got "
-                    f"{detection.width} x {detection.height}"
-                )
 
     def _size(self, detection: Detection) -> float:
         """Angular size of a detection's box, degrees: the RMS of its width and height."""
