@@ -18,7 +18,7 @@ own records."""
 _numbers_of = attrgetter(*_NUMBER_FIELDS)
 
 
-def finite_number(value: object) -> bool:
+def _finite_number(value: object) -> bool:
     """Whether ``value`` is a finite real number (``type`` first: a float is the common case,
     and the check against the ABC costs far more)."""
     return (type(value) is float or isinstance(value, Real)) and math.isfinite(value)
@@ -41,12 +41,12 @@ def check_detections(detections: list[Detection]) -> None:
                 f"detections[{index}]: expected a Detection, got {type(detection).__name__}"
             )
         for name, value in zip(_NUMBER_FIELDS, _numbers_of(detection), strict=True):
-            if not finite_number(value):
+            if not _finite_number(value):
                 raise InputValueError(
                     f"detections[{index}].{name}: expected a finite number, got {value!r}"
                 )
         deviation = detection.ring_deviation
-        if deviation is not None and not (finite_number(deviation) and deviation >= 0):
+        if deviation is not None and not (_finite_number(deviation) and deviation >= 0):
             raise InputValueError(
                 f"detections[{index}].ring_deviation: expected None or a finite number >= 0, "
                 f"got {deviation!r}"
