@@ -243,9 +243,13 @@ def test_a_stopped_suite_render_keeps_the_sequences_done_whole_and_nothing_parti
     out = tmp_path / "suite"
     process = start(["simulate", "--suite", "standard", "--workers", "2", "--out", str(out),
                      "--width", "96", "--height", "96", "--frames", "250"], tmp_path)  # fmt: skip
+
+    def finished() -> list[Path]:  # a staged render (".NAME...") holds meta.json before it lands
+        return [p for p in out.glob("*/meta.json") if not p.parent.name.startswith(".")]
+
     try:
-        wait_for(lambda: out.is_dir() and any(out.glob("*/meta.json")))
-        done_then = len(list(out.glob("*/meta.json")))
+        wait_for(lambda: out.is_dir() and finished())
+        done_then = len(finished())
         if to_group:
             os.killpg(process.pid, signum)  # the workers get it too, as from a terminal
         else:
